@@ -1,0 +1,150 @@
+// The 16-state quadrotor of paper eqs. (12)-(27).
+//
+// State (NOTES item 3):  x y z [m], x' y' z' [m/s], phi theta psi [rad], phi' theta' psi' [rad/s],
+//                        w1..w4 [rad/s] (motor speeds);  z is up, gravity acts along -z.
+// Input:                 a1..a4 [rad/s^2], the motor angular accelerations (eq. 11).
+//
+// `quadrotor_rhs` is templated on the scalar so the same code serves doubles (SUNDIALS),
+// automatic-differentiation scalars (the trajectory optimizer) and anything else with the usual
+// arithmetic and sin/cos/tanh/abs found by argument-dependent lookup.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "ecoflight/params.hpp"
+
+namespace ecoflight {
+
+/// Indices into the state vector.
+namespace sx {
+enum : int { X = 0, Y, Z, VX, VY, VZ, PHI, THETA, PSI, P, Q, R, W1, W2, W3, W4 };
+inline constexpr int kSize = 16;
+inline constexpr int kInputs = 4;
+}  // namespace sx
+
+template <class S>
+using QuadState = Eigen::Matrix<S, sx::kSize, 1>;
+template <class S>
+using QuadInput = Eigen::Matrix<S, sx::kInputs, 1>;
+
+/// Which aerodynamic drag eqs. (15)-(17) apply.
+enum class BodyDrag {
+  Body,         // C_D1 rho A_1, the literal reading of eqs. (15)-(17) (NOTES item 5)
+  AllSections,  // sum_k C_Dk A_k, consistent with the cruise model
+  None,
+};
+
+/// Everything eqs. (12)-(27) need, precomputed from a Vehicle.
+struct QuadrotorModel {
+  double mass_kg;
+  double gravity_mps2;
+  double thrust_factor_Ns2;  // k_b
+  double drag_factor_Nms2;   // k_tau
+  double arm_m;              // l
+  double Ix, Iy, Iz;         // kg m^2
+  double rotor_inertia_kgm2; // J
+  double body_drag_area_m2;  // C_D1 A_1
+  double all_drag_area_m2;   // sum C_Dk A_k
+  double air_density_kgpm3;
+
+  static QuadrotorModel from(const Vehicle& v) {
+    const auto& dr = v.p.drone;
+    return QuadrotorModel{v.d.mass_kg,
+                          v.p.environment.gravity_mps2,
+                          v.d.thrust_factor_Ns2,
+                          v.d.drag_factor_Nms2,
+                          dr.arm_length_m,
+                          dr.inertia_x_kgm2,
+                          dr.inertia_y_kgm2,
+                          dr.inertia_z_kgm2,
+                          v.d.rotor_inertia_kgm2,
+                          dr.body.drag_coefficient * dr.body.area_m2,
+                          v.d.sum_drag_area_m2,
+                          v.p.environment.air_density_kgpm3};
+  }
+};
+
+/// Options of the dynamics that are not vehicle parameters.
+struct DynamicsOptions {
+  bool landing_incentive = false;          // eq. (17) sigmoid factor on g; off = factor 1 (eq. 34)
+  double incentive_decay_rate_pm2 = 3.0;   // k [1/m^2]
+  Eigen::Vector3d destination_m = Eigen::Vector3d::Zero();  // x_f, y_f, z_f
+  BodyDrag drag = BodyDrag::Body;
+  Eigen::Vector3d wind_mps = Eigen::Vector3d::Zero();  // air velocity in the earth frame; drag acts on
+                                                       // the air-relative velocity (0 = the paper)
+};
+
+/// Landing-incentive factor of eq. (17): 2 / (1 + exp(-k |dp|^2)) - 1 = tanh(k |dp|^2 / 2).
+/// 0 at the destination, -> 1 far from it.
+template <class S>
+S landing_incentive_factor(const S& dx, const S& dy, const S& dz, double k) {
+  using std::tanh;
+  return tanh(0.5 * k * (dx * dx + dy * dy + dz * dz));
+}
+
+/// xdot = f(x, u) for raw arrays of 16 states and 4 inputs. `xdot` must not alias `x`.
+template <class S>
+void quadrotor_rhs(const S* x, const S* u, const QuadrotorModel& m, const DynamicsOptions& o, S* xdot) {
+  using std::abs;
+  using std::cos;
+  using std::sin;
+  const S& phi = x[sx::PHI];
+  const S& theta = x[sx::THETA];
+  const S& psi = x[sx::PSI];
+  const S& p = x[sx::P];
+  const S& q = x[sx::Q];
+  const S& r = x[sx::R];
+  const S F1 = m.thrust_factor_Ns2 * x[sx::W1] * x[sx::W1];
+  const S F2 = m.thrust_factor_Ns2 * x[sx::W2] * x[sx::W2];
+  const S F3 = m.thrust_factor_Ns2 * x[sx::W3] * x[sx::W3];
+  const S F4 = m.thrust_factor_Ns2 * x[sx::W4] * x[sx::W4];
+  const S T_over_m = (F1 + F2 + F3 + F4) / m.mass_kg;
+
+  const S cphi = cos(phi), sphi = sin(phi), cth = cos(theta), sth = sin(theta), cpsi = cos(psi), spsi = sin(psi);
+
+  double drag_area = 0.0;
+  if (o.drag == BodyDrag::Body) drag_area = m.body_drag_area_m2;
+  if (o.drag == BodyDrag::AllSections) drag_area = m.all_drag_area_m2;
+  const double kd = 0.5 * drag_area * m.air_density_kgpm3 / m.mass_kg;  // 1/m
+  const S ux = x[sx::VX] - o.wind_mps.x();
+  const S uy = x[sx::VY] - o.wind_mps.y();
+  const S uz = x[sx::VZ] - o.wind_mps.z();
+
+  S g_factor = S(1.0);
+  if (o.landing_incentive)
+    g_factor = landing_incentive_factor<S>(o.destination_m.x() - x[sx::X], o.destination_m.y() - x[sx::Y],
+                                           o.destination_m.z() - x[sx::Z], o.incentive_decay_rate_pm2);
+
+  // Eqs. (12)-(17)
+  xdot[sx::X] = x[sx::VX];
+  xdot[sx::Y] = x[sx::VY];
+  xdot[sx::Z] = x[sx::VZ];
+  xdot[sx::VX] = T_over_m * (cphi * sth * cpsi + sphi * spsi) - kd * ux * abs(ux);
+  xdot[sx::VY] = T_over_m * (cphi * sth * spsi - sphi * cpsi) - kd * uy * abs(uy);
+  xdot[sx::VZ] = T_over_m * (cphi * cth) - m.gravity_mps2 * g_factor - kd * uz * abs(uz);
+  // Eqs. (18)-(23)
+  xdot[sx::PHI] = p;
+  xdot[sx::THETA] = q;
+  xdot[sx::PSI] = r;
+  const S wbar = x[sx::W1] - x[sx::W2] + x[sx::W3] - x[sx::W4];
+  const double J = m.rotor_inertia_kgm2;
+  xdot[sx::P] = (m.Iy - m.Iz) / m.Ix * q * r + (F2 - F4) * (m.arm_m / m.Ix) - (J / m.Ix) * q * wbar;
+  xdot[sx::Q] = (m.Iz - m.Ix) / m.Iy * p * r + (F3 - F1) * (m.arm_m / m.Iy) + (J / m.Iy) * p * wbar;
+  const S yaw_torque = m.drag_factor_Nms2 * (x[sx::W1] * x[sx::W1] - x[sx::W2] * x[sx::W2] + x[sx::W3] * x[sx::W3] -
+                                             x[sx::W4] * x[sx::W4]);
+  xdot[sx::R] = (m.Ix - m.Iy) / m.Iz * p * q + yaw_torque / m.Iz;
+  // Eqs. (24)-(27)
+  for (int i = 0; i < 4; ++i) xdot[sx::W1 + i] = u[i];
+}
+
+/// Convenience form on Eigen vectors: xdot = f(x, u, model, options).
+template <class S>
+QuadState<S> quadrotor_dynamics(const QuadState<S>& x, const QuadInput<S>& u, const QuadrotorModel& m,
+                                const DynamicsOptions& o) {
+  QuadState<S> xdot;
+  quadrotor_rhs<S>(x.data(), u.data(), m, o, xdot.data());
+  return xdot;
+}
+
+}  // namespace ecoflight

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Regenerates every figure under docs/figures/ from the repository's own tools.
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD=${ECOFLIGHT_BUILD_DIR:-$ROOT/build}
+"$ROOT/scripts/setup.sh"
+dpkg-query -W -f='${Status}' python3-matplotlib 2>/dev/null | grep -q "install ok installed" ||
+  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-matplotlib >&2; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+"$BUILD/services/ecoflight-epm" --from 0.25 --to 25 --step 0.25 > "$tmp/epm.csv" 2> "$tmp/optima.txt"
+/usr/bin/python3 "$ROOT/scripts/plot_epm.py" "$tmp/epm.csv" "$ROOT/docs/figures" "$tmp/optima.txt"
+echo "figures written to docs/figures/" >&2

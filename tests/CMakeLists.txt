@@ -1,0 +1,17 @@
+include(GoogleTest)
+
+add_executable(ecoflight_unit_tests
+  unit/test_config.cpp
+  unit/test_cruise.cpp
+  unit/test_motor.cpp
+  unit/test_quadrotor.cpp
+)
+target_link_libraries(ecoflight_unit_tests PRIVATE ecoflight::physics GTest::gtest_main ecoflight_warnings)
+target_compile_definitions(ecoflight_unit_tests PRIVATE ECOFLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ecoflight_unit_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS unit)
+
+if(ECOFLIGHT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(ecoflight_bench_epm bench/bench_epm.cpp)
+  target_link_libraries(ecoflight_bench_epm PRIVATE ecoflight::physics benchmark::benchmark ecoflight_warnings)
+endif()
