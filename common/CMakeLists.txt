@@ -2,10 +2,15 @@
 add_library(ecoflight_physics
   src/params.cpp
   src/config.cpp
+  src/config_physics.cpp
+  src/config_cosim.cpp
+  src/config_optimizer.cpp
   src/cruise.cpp
+  src/integrator.cpp
 )
 add_library(ecoflight::physics ALIAS ecoflight_physics)
 target_include_directories(ecoflight_physics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ecoflight_physics PUBLIC Eigen3::Eigen PRIVATE yaml-cpp ecoflight_warnings)
+target_link_libraries(ecoflight_physics PUBLIC Eigen3::Eigen PRIVATE yaml-cpp SUNDIALS::cvode SUNDIALS::nvecserial
+                      SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense ecoflight_warnings)
 target_compile_definitions(ecoflight_physics PUBLIC ECOFLIGHT_VERSION="${PROJECT_VERSION}")
 set_target_properties(ecoflight_physics PROPERTIES POSITION_INDEPENDENT_CODE ON)

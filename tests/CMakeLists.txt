@@ -5,6 +5,7 @@ add_executable(ecoflight_unit_tests
   unit/test_cruise.cpp
   unit/test_motor.cpp
   unit/test_quadrotor.cpp
+  unit/test_integrator.cpp
 )
 target_link_libraries(ecoflight_unit_tests PRIVATE ecoflight::physics GTest::gtest_main ecoflight_warnings)
 target_compile_definitions(ecoflight_unit_tests PRIVATE ECOFLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -15,3 +16,10 @@ if(ECOFLIGHT_BUILD_BENCHMARKS)
   add_executable(ecoflight_bench_epm bench/bench_epm.cpp)
   target_link_libraries(ecoflight_bench_epm PRIVATE ecoflight::physics benchmark::benchmark ecoflight_warnings)
 endif()
+
+# Per-area suites (co-simulation, optimizer), each in its own folder.
+foreach(dir cosim optimizer)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "ecoflight/cosim_config.hpp"
+#include "ecoflight/optimizer_config.hpp"
 #include "ecoflight/params.hpp"
 
 namespace ecoflight {
@@ -18,6 +20,8 @@ namespace ecoflight {
 struct Config {
   int version = 1;  // schema version; required in files
   Params params;
+  CosimConfig cosim;          // co-simulation sections (sim, dds, plant, monitor, regulator)
+  OptimizerConfig optimizer;  // trajectory optimizer section
 };
 
 class ConfigError : public std::runtime_error {
