@@ -64,7 +64,8 @@ RootSolve solve_root_downwash(double airspeed_mps, double sin_alpha, double c_m2
       const double df = w * (4.0 * w2 + 3.0 * b2 * w + 2.0 * V2);
       const double step = f / df;
       w -= step;
-      if (std::abs(step) <= 4e-16 * w) {
+      // Quadratic convergence: once a step is below 1e-8 w the remaining error is ~1e-16 w.
+      if (std::abs(step) <= 1e-8 * w) {
         ++it;
         break;
       }
