@@ -23,3 +23,6 @@ foreach(dir cosim optimizer)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+add_test(NAME cli.epm_and_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/epm_cli.sh $<TARGET_FILE_DIR:ecoflight-epm>)
+set_tests_properties(cli.epm_and_config PROPERTIES TIMEOUT 60 LABELS cli)
