@@ -109,24 +109,26 @@ void QuadrotorIntegrator::advance(double t_end_s, const QuadInput<double>& u) {
   }
   impl_->input = nullptr;
   if (t_end_s <= t_s_) return;
-  require(CVodeSetStopTime(impl_->mem, t_end_s), "CVodeSetStopTime");
-  realtype t = t_s_;
-  require(CVode(impl_->mem, t_end_s, impl_->y, &t, CV_NORMAL), "CVode");
-  const double* y = N_VGetArrayPointer(impl_->y);
-  for (int i = 0; i < sx::kSize; ++i) x_[i] = y[i];
-  energy_J_ = y[sx::kSize];
-  t_s_ = t;
+  integrate_to(t_end_s);
 }
 
 void QuadrotorIntegrator::advance_with(double t_end_s, const InputFunction& u) {
   if (t_end_s <= t_s_) return;
   impl_->input = &u;
   reset(t_s_, x_, energy_J_);
+  try {
+    integrate_to(t_end_s);
+  } catch (...) {
+    impl_->input = nullptr;
+    throw;
+  }
+  impl_->input = nullptr;
+}
+
+void QuadrotorIntegrator::integrate_to(double t_end_s) {
   require(CVodeSetStopTime(impl_->mem, t_end_s), "CVodeSetStopTime");
   realtype t = t_s_;
-  const int flag = CVode(impl_->mem, t_end_s, impl_->y, &t, CV_NORMAL);
-  impl_->input = nullptr;
-  require(flag, "CVode");
+  require(CVode(impl_->mem, t_end_s, impl_->y, &t, CV_NORMAL), "CVode");
   const double* y = N_VGetArrayPointer(impl_->y);
   for (int i = 0; i < sx::kSize; ++i) x_[i] = y[i];
   energy_J_ = y[sx::kSize];

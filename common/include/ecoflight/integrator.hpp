@@ -46,6 +46,7 @@ class QuadrotorIntegrator {
   long rhs_evaluations() const;
 
  private:
+  void integrate_to(double t_end_s);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   double t_s_ = 0.0;
