@@ -14,3 +14,15 @@ target_link_libraries(ecoflight_physics PUBLIC Eigen3::Eigen PRIVATE yaml-cpp SU
                       SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense ecoflight_warnings)
 target_compile_definitions(ecoflight_physics PUBLIC ECOFLIGHT_VERSION="${PROJECT_VERSION}")
 set_target_properties(ecoflight_physics PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ecoflight_dds: the DDS layer of the co-simulation services (participant, QoS, heartbeat, signals).
+if(TARGET ecoflight_idl)
+  add_library(ecoflight_dds
+    src/dds/participant.cpp
+    src/dds/runtime.cpp
+    src/dds/service.cpp
+  )
+  add_library(ecoflight::dds ALIAS ecoflight_dds)
+  target_include_directories(ecoflight_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(ecoflight_dds PUBLIC ecoflight::physics ecoflight_idl spdlog::spdlog CLI11::CLI11 PRIVATE ecoflight_warnings)
+endif()

@@ -6,11 +6,12 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD_DIR=${ECOFLIGHT_BUILD_DIR:-$ROOT/build}
 
 PACKAGES=(
-  g++ cmake ninja-build pkg-config git
+  gcc g++ cmake ninja-build pkg-config git
   libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   coinor-libipopt-dev libsundials-dev
+  cyclonedds-dev cyclonedds-tools
   procps
 )
 

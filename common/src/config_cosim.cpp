@@ -3,6 +3,67 @@
 
 namespace ecoflight::schema {
 
-void add_cosim(SchemaBuilder&) {}
+void add_cosim(SchemaBuilder& b) {
+  // sim
+  b.choice("sim.time_mode", EF_FIELD(cosim.sim.time_mode), {"lockstep", "realtime"},
+           "Co-simulation time model: lockstep (deterministic, default) or realtime (wall clock x speed factor)");
+  b.integer("sim.step_ns", EF_FIELD(cosim.sim.step_ns), 100'000, 1'000'000'000, "ns", "Simulation step (integer nanoseconds)");
+  b.number("sim.duration_s", EF_FIELD(cosim.sim.duration_s), non_negative, "s", "Simulated time after which the plant finishes (0 = until signalled)");
+  b.number("sim.speed_factor", EF_FIELD(cosim.sim.speed_factor), Range{0.0, 1000.0, true, false}, "-", "Realtime mode: simulated seconds per wall-clock second");
+  b.text("sim.lockstep_wait_for", EF_FIELD(cosim.sim.lockstep_wait_for),
+         "Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator)");
+  b.number("sim.lockstep_timeout_s", EF_FIELD(cosim.sim.lockstep_timeout_s), positive, "s", "Lockstep: wall time to wait for one step's inputs before failing");
+  b.number("sim.startup_timeout_s", EF_FIELD(cosim.sim.startup_timeout_s), positive, "s", "Lockstep: wall time to wait for step 0's inputs (includes discovery)");
+  b.integer("sim.startup_min_plant_readers", EF_FIELD(cosim.sim.startup_min_plant_readers), 0, 1000, "-",
+            "Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state");
+  b.number("sim.lockstep_resend_s", EF_FIELD(cosim.sim.lockstep_resend_s), positive, "s", "Lockstep: re-publish the current plant state this often while waiting");
+  // dds
+  b.integer("dds.domain_id", EF_FIELD(cosim.dds.domain_id), 0, 232, "-", "DDS domain id (env ECOFLIGHT_DOMAIN_ID overrides)");
+  b.integer("dds.vehicle_id", EF_FIELD(cosim.dds.vehicle_id), 0, 4'294'967'295L, "-", "Vehicle id, the key of every topic (env ECOFLIGHT_VEHICLE_ID overrides)");
+  b.text("dds.topic_prefix", EF_FIELD(cosim.dds.topic_prefix), "Prefix of every topic name (env ECOFLIGHT_TOPIC_PREFIX overrides)");
+  b.integer("dds.max_vehicles", EF_FIELD(cosim.dds.max_vehicles), 1, 10'000, "-", "Instance resource limit of every keyed topic (vehicles per domain)");
+  b.number("dds.heartbeat_period_s", EF_FIELD(cosim.dds.heartbeat_period_s), positive, "s", "Service status heartbeat period (wall clock)");
+  b.choice("dds.log_level", EF_FIELD(cosim.dds.log_level), {"trace", "debug", "info", "warn", "error", "off"},
+           "Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)");
+  // plant
+  b.choice("plant.initial_mode", EF_FIELD(cosim.plant.initial_mode), {"hold", "cruise", "trajectory", "motor"}, "Flight mode at start");
+  b.number("plant.initial_airspeed_mps", EF_FIELD(cosim.plant.initial_airspeed_mps), Range{0.0, 40.0}, "m/s", "Cruise: trimmed airspeed at start");
+  b.number("plant.altitude_m", EF_FIELD(cosim.plant.altitude_m), non_negative, "m", "Cruise altitude z (eq. 31: 200 m)");
+  b.number("plant.heading_rad", EF_FIELD(cosim.plant.heading_rad), Range{-3.2, 3.2}, "rad", "Cruise heading psi (0 = +x)");
+  b.choice("plant.drag_model", EF_FIELD(cosim.plant.drag_model), {"body", "all_sections", "none"},
+           "Aerodynamic drag of eqs. (15)-(17): body C_D1 A_1 (literal), all three sections, or none");
+  b.boolean("plant.clamp_motor_speed", EF_FIELD(cosim.plant.clamp_motor_speed), "Limit commanded motor speeds to motor.max_speed_radps");
+  b.number("plant.cvode_rtol", EF_FIELD(cosim.plant.cvode_rtol), positive, "-", "CVODE relative tolerance");
+  b.number("plant.cvode_atol", EF_FIELD(cosim.plant.cvode_atol), positive, "-", "CVODE absolute tolerance (every state and the energy)");
+  b.number("plant.cvode_max_step_s", EF_FIELD(cosim.plant.cvode_max_step_s), non_negative, "s", "CVODE maximum internal step (0 = no limit)");
+  b.number("plant.controller_rate_hz", EF_FIELD(cosim.plant.controller_rate_hz), Range{0.0, 10000.0, true, false}, "Hz", "Onboard flight controller rate (its period must be a multiple of sim.step_ns)");
+  b.number("plant.command_timeout_s", EF_FIELD(cosim.plant.command_timeout_s), positive, "s", "Without airspeed commands for this long (sim time) the plant falls back to hover");
+  b.number("plant.wind.steady_x_mps", EF_FIELD(cosim.plant.wind.steady_x_mps), Range{}, "m/s", "Steady wind, earth x");
+  b.number("plant.wind.steady_y_mps", EF_FIELD(cosim.plant.wind.steady_y_mps), Range{}, "m/s", "Steady wind, earth y");
+  b.number("plant.wind.steady_z_mps", EF_FIELD(cosim.plant.wind.steady_z_mps), Range{}, "m/s", "Steady wind, earth z (up)");
+  b.choice("plant.wind.gust_model", EF_FIELD(cosim.plant.wind.gust_model), {"none", "one_cosine"}, "Gust model: none or discrete 1-cosine gusts");
+  b.number("plant.wind.gust_amplitude_mps", EF_FIELD(cosim.plant.wind.gust_amplitude_mps), non_negative, "m/s", "Peak speed of a gust");
+  b.number("plant.wind.gust_direction_x", EF_FIELD(cosim.plant.wind.gust_direction_x), Range{}, "-", "Gust direction, earth x (normalised)");
+  b.number("plant.wind.gust_direction_y", EF_FIELD(cosim.plant.wind.gust_direction_y), Range{}, "-", "Gust direction, earth y");
+  b.number("plant.wind.gust_direction_z", EF_FIELD(cosim.plant.wind.gust_direction_z), Range{}, "-", "Gust direction, earth z");
+  b.number("plant.wind.gust_start_s", EF_FIELD(cosim.plant.wind.gust_start_s), non_negative, "s", "Start of the first gust");
+  b.number("plant.wind.gust_length_s", EF_FIELD(cosim.plant.wind.gust_length_s), positive, "s", "Duration of one gust");
+  b.number("plant.wind.gust_period_s", EF_FIELD(cosim.plant.wind.gust_period_s), non_negative, "s", "Gust repetition period (0 = a single gust; else >= gust_length_s)");
+  b.boolean("plant.wind.gust_random_amplitude", EF_FIELD(cosim.plant.wind.gust_random_amplitude), "Scale each gust by U(0,1) drawn from the seeded generator");
+  b.integer("plant.wind.gust_seed", EF_FIELD(cosim.plant.wind.gust_seed), 0, 2'147'483'647L, "-", "Seed of the gust generator (mt19937_64)");
+  // energy monitor
+  b.choice("energy_monitor.downwash", EF_FIELD(cosim.energy_monitor.downwash), {"root", "hover", "glauert"}, "Downwash method of the model EPM (eq. 2)");
+  b.number("energy_monitor.epm_dv_mps", EF_FIELD(cosim.energy_monitor.epm_dv_mps), positive, "m/s", "Airspeed perturbation Delta V of the EPM gradient (eq. 8)");
+  // cruise regulator
+  b.number("cruise_regulator.kp", EF_FIELD(cosim.cruise_regulator.kp), non_negative, "(m/s)/(J/m/(m/s))", "Proportional gain k_p of eq. (9)");
+  b.number("cruise_regulator.ki", EF_FIELD(cosim.cruise_regulator.ki), non_negative, "1/s (same base)", "Integral gain k_i of eq. (9)");
+  b.number("cruise_regulator.kd", EF_FIELD(cosim.cruise_regulator.kd), non_negative, "s (same base)", "Derivative gain k_d of eq. (9)");
+  b.number("cruise_regulator.trigger_time_s", EF_FIELD(cosim.cruise_regulator.trigger_time_s), non_negative, "s", "Sim time at which the regulator switches on (paper: 4 s)");
+  b.number("cruise_regulator.min_airspeed_mps", EF_FIELD(cosim.cruise_regulator.min_airspeed_mps), non_negative, "m/s", "Lower airspeed command limit");
+  b.number("cruise_regulator.max_airspeed_mps", EF_FIELD(cosim.cruise_regulator.max_airspeed_mps), positive, "m/s", "Upper airspeed command limit");
+  b.number("cruise_regulator.rate_limit_mps2", EF_FIELD(cosim.cruise_regulator.rate_limit_mps2), positive, "m/s^2", "Maximum rate of change of the airspeed command");
+  b.number("cruise_regulator.integral_limit", EF_FIELD(cosim.cruise_regulator.integral_limit), non_negative, "J/m/(m/s) s", "Anti-windup bound on |integral(grad EPM)|");
+  b.number("cruise_regulator.rate_hz", EF_FIELD(cosim.cruise_regulator.rate_hz), Range{0.0, 10000.0, true, false}, "Hz", "Command rate in sim time (its period must be a multiple of sim.step_ns)");
+}
 
 }  // namespace ecoflight::schema

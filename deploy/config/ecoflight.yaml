@@ -48,3 +48,59 @@ motor:
   max_speed_radps: 1200  # [rad/s] Maximum motor angular velocity omega_max
 landing:
   incentive_decay_rate_pm2: 3  # [1/m^2] Landing-incentive decay rate k of eq. (17)
+sim:
+  time_mode: lockstep  # [-] Co-simulation time model: lockstep (deterministic, default) or realtime (wall clock x speed factor)
+  step_ns: 10000000  # [ns] Simulation step (integer nanoseconds)
+  duration_s: 40  # [s] Simulated time after which the plant finishes (0 = until signalled)
+  speed_factor: 1  # [-] Realtime mode: simulated seconds per wall-clock second
+  lockstep_wait_for: "energy_monitor,cruise_regulator"  # [-] Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator)
+  lockstep_timeout_s: 5  # [s] Lockstep: wall time to wait for one step's inputs before failing
+  startup_timeout_s: 20  # [s] Lockstep: wall time to wait for step 0's inputs (includes discovery)
+  startup_min_plant_readers: 0  # [-] Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state
+  lockstep_resend_s: 0.05  # [s] Lockstep: re-publish the current plant state this often while waiting
+dds:
+  domain_id: 0  # [-] DDS domain id (env ECOFLIGHT_DOMAIN_ID overrides)
+  vehicle_id: 1  # [-] Vehicle id, the key of every topic (env ECOFLIGHT_VEHICLE_ID overrides)
+  topic_prefix: ""  # [-] Prefix of every topic name (env ECOFLIGHT_TOPIC_PREFIX overrides)
+  max_vehicles: 32  # [-] Instance resource limit of every keyed topic (vehicles per domain)
+  heartbeat_period_s: 1  # [s] Service status heartbeat period (wall clock)
+  log_level: info  # [-] Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)
+plant:
+  initial_mode: cruise  # [-] Flight mode at start
+  initial_airspeed_mps: 5  # [m/s] Cruise: trimmed airspeed at start
+  altitude_m: 200  # [m] Cruise altitude z (eq. 31: 200 m)
+  heading_rad: 0  # [rad] Cruise heading psi (0 = +x)
+  drag_model: body  # [-] Aerodynamic drag of eqs. (15)-(17): body C_D1 A_1 (literal), all three sections, or none
+  clamp_motor_speed: true  # [-] Limit commanded motor speeds to motor.max_speed_radps
+  cvode_rtol: 1e-08  # [-] CVODE relative tolerance
+  cvode_atol: 1e-08  # [-] CVODE absolute tolerance (every state and the energy)
+  cvode_max_step_s: 0  # [s] CVODE maximum internal step (0 = no limit)
+  controller_rate_hz: 100  # [Hz] Onboard flight controller rate (its period must be a multiple of sim.step_ns)
+  command_timeout_s: 1  # [s] Without airspeed commands for this long (sim time) the plant falls back to hover
+  wind:
+    steady_x_mps: 0  # [m/s] Steady wind, earth x
+    steady_y_mps: 0  # [m/s] Steady wind, earth y
+    steady_z_mps: 0  # [m/s] Steady wind, earth z (up)
+    gust_model: none  # [-] Gust model: none or discrete 1-cosine gusts
+    gust_amplitude_mps: 0  # [m/s] Peak speed of a gust
+    gust_direction_x: 1  # [-] Gust direction, earth x (normalised)
+    gust_direction_y: 0  # [-] Gust direction, earth y
+    gust_direction_z: 0  # [-] Gust direction, earth z
+    gust_start_s: 5  # [s] Start of the first gust
+    gust_length_s: 2  # [s] Duration of one gust
+    gust_period_s: 0  # [s] Gust repetition period (0 = a single gust; else >= gust_length_s)
+    gust_random_amplitude: false  # [-] Scale each gust by U(0,1) drawn from the seeded generator
+    gust_seed: 1  # [-] Seed of the gust generator (mt19937_64)
+energy_monitor:
+  downwash: root  # [-] Downwash method of the model EPM (eq. 2)
+  epm_dv_mps: 0.01  # [m/s] Airspeed perturbation Delta V of the EPM gradient (eq. 8)
+cruise_regulator:
+  kp: 2  # [(m/s)/(J/m/(m/s))] Proportional gain k_p of eq. (9)
+  ki: 0.02  # [1/s (same base)] Integral gain k_i of eq. (9)
+  kd: 0.1  # [s (same base)] Derivative gain k_d of eq. (9)
+  trigger_time_s: 4  # [s] Sim time at which the regulator switches on (paper: 4 s)
+  min_airspeed_mps: 2  # [m/s] Lower airspeed command limit
+  max_airspeed_mps: 25  # [m/s] Upper airspeed command limit
+  rate_limit_mps2: 2  # [m/s^2] Maximum rate of change of the airspeed command
+  integral_limit: 5  # [J/m/(m/s) s] Anti-windup bound on |integral(grad EPM)|
+  rate_hz: 20  # [Hz] Command rate in sim time (its period must be a multiple of sim.step_ns)

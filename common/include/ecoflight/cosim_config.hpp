@@ -1,9 +1,89 @@
 // Config sections of the DDS co-simulation (time model, DDS, plant, energy monitor, regulator).
-// Registered in common/src/config_cosim.cpp.
+// Registered in common/src/config_cosim.cpp; docs/cosimulation.md explains the time model.
 #pragma once
+
+#include <cstdint>
+#include <string>
 
 namespace ecoflight {
 
-struct CosimConfig {};
+/// `sim`: the co-simulation time model.
+struct SimConfig {
+  std::string time_mode = "lockstep";       // lockstep | realtime
+  long step_ns = 10'000'000;                // simulation step [ns]
+  double duration_s = 40.0;                 // plant stops (FINISHED) here; 0 = run until signalled
+  double speed_factor = 1.0;                // realtime: sim seconds per wall second
+  std::string lockstep_wait_for = "energy_monitor,cruise_regulator";  // comma-separated participants
+  double lockstep_timeout_s = 5.0;          // max wall time waiting for one step's inputs
+  double startup_timeout_s = 20.0;          // the same for step 0 (includes DDS discovery)
+  double lockstep_resend_s = 0.05;          // re-publish the step's state while waiting (best effort)
+  int startup_min_plant_readers = 0;        // lockstep: step 0 also waits for this many PlantState readers
+};
+
+/// `dds`: where the processes meet.
+struct DdsConfig {
+  int domain_id = 0;                        // env ECOFLIGHT_DOMAIN_ID overrides
+  long vehicle_id = 1;                      // env ECOFLIGHT_VEHICLE_ID overrides
+  std::string topic_prefix = "";            // env ECOFLIGHT_TOPIC_PREFIX overrides
+  int max_vehicles = 32;                    // instance resource limit per keyed topic
+  double heartbeat_period_s = 1.0;          // ServiceStatus period (wall clock)
+  std::string log_level = "info";           // spdlog level; env ECOFLIGHT_LOG_LEVEL overrides
+};
+
+/// `plant.wind`: steady wind plus a seeded, reproducible train of discrete 1-cosine gusts.
+struct WindConfig {
+  double steady_x_mps = 0.0, steady_y_mps = 0.0, steady_z_mps = 0.0;  // earth frame
+  std::string gust_model = "none";          // none | one_cosine
+  double gust_amplitude_mps = 0.0;          // peak gust speed
+  double gust_direction_x = 1.0, gust_direction_y = 0.0, gust_direction_z = 0.0;  // normalised
+  double gust_start_s = 5.0;                // start of the first gust
+  double gust_length_s = 2.0;               // duration of one gust
+  double gust_period_s = 0.0;               // gust repetition period (0 = one gust)
+  bool gust_random_amplitude = false;       // scale each gust by U(0,1) from the seeded generator
+  long gust_seed = 1;
+};
+
+/// `plant`: the 16-state quadrotor, its onboard flight controller and integrator.
+struct PlantConfig {
+  std::string initial_mode = "cruise";      // hold | cruise | trajectory | motor
+  double initial_airspeed_mps = 5.0;        // cruise: starts trimmed at this airspeed
+  double altitude_m = 200.0;                // cruise altitude (eq. 31: z = 200 m)
+  double heading_rad = 0.0;                 // cruise heading
+  std::string drag_model = "body";          // body | all_sections | none (eqs. 15-17)
+  bool clamp_motor_speed = true;            // limit commanded motor speeds to omega_max
+  double cvode_rtol = 1e-8;
+  double cvode_atol = 1e-8;
+  double cvode_max_step_s = 0.0;            // 0 = no limit
+  double controller_rate_hz = 100.0;        // onboard flight controller rate
+  double command_timeout_s = 1.0;           // no airspeed command this long: hover
+  WindConfig wind;
+};
+
+/// `energy_monitor`.
+struct EnergyMonitorConfig {
+  std::string downwash = "root";            // root | hover | glauert
+  double epm_dv_mps = 0.01;                 // Delta V of eq. (8)
+};
+
+/// `cruise_regulator`: eq. (9).
+struct CruiseRegulatorConfig {
+  double kp = 2.0;                          // (m/s) per (J/m per m/s)
+  double ki = 0.02;                         // per s
+  double kd = 0.1;                          // s
+  double trigger_time_s = 4.0;              // the regulator switches on here (paper Fig. 7)
+  double min_airspeed_mps = 2.0;
+  double max_airspeed_mps = 25.0;
+  double rate_limit_mps2 = 2.0;             // max change of the command per second
+  double integral_limit = 5.0;              // |integral(grad EPM)| bound [J/m/(m/s) s] (anti-windup)
+  double rate_hz = 20.0;                    // command rate (sim time)
+};
+
+struct CosimConfig {
+  SimConfig sim;
+  DdsConfig dds;
+  PlantConfig plant;
+  EnergyMonitorConfig energy_monitor;
+  CruiseRegulatorConfig cruise_regulator;
+};
 
 }  // namespace ecoflight

@@ -6,4 +6,8 @@ inline constexpr int kOk = 0;           // finished normally
 inline constexpr int kFailure = 1;      // runtime failure not covered below
 inline constexpr int kUsage = 2;        // bad command-line flags
 inline constexpr int kConfig = 3;       // config file missing, unreadable or invalid
+// Co-simulation services (docs/cosimulation.md); a clean stop on SIGINT/SIGTERM is kOk.
+inline constexpr int kDds = 10;              // DDS participant/topic/reader/writer could not be created
+inline constexpr int kLockstepTimeout = 11;  // lockstep: a participant did not deliver its step in time
+inline constexpr int kSimulation = 12;       // plant integration failed (CVODE error, non-finite state)
 }  // namespace ecoflight::exit_code

@@ -1,0 +1,197 @@
+// The DDS layer every ecoflight service uses: settings (config + environment), one participant
+// per process, QoS classes, typed readers/writers. Logic stays in the services' core classes;
+// this file only moves samples.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ecoflight/cosim_config.hpp"
+
+namespace ecoflight::dds {
+
+/// Failure to create a DDS entity; services exit with exit_code::kDds.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Where this process meets its peers. From config, then the environment overrides
+/// ECOFLIGHT_DOMAIN_ID, ECOFLIGHT_VEHICLE_ID, ECOFLIGHT_TOPIC_PREFIX (FASTRTPS_DEFAULT_PROFILES_FILE
+/// is read by Fast DDS itself and sets the participant defaults, e.g. transports and discovery).
+struct Settings {
+  int domain_id = 0;
+  std::uint32_t vehicle_id = 1;
+  std::string topic_prefix;
+  int max_vehicles = 32;
+};
+
+/// Applies the environment overrides to `dds`; a malformed variable is a DdsError naming it.
+Settings resolve_settings(const DdsConfig& dds);
+
+/// Topic names (without the prefix); docs/topics.md is the map.
+namespace topic {
+inline constexpr const char* kPlantState = "ecoflight/plant/state";
+inline constexpr const char* kEnergyState = "ecoflight/energy/state";
+inline constexpr const char* kAirspeedCommand = "ecoflight/cmd/airspeed";
+inline constexpr const char* kModeCommand = "ecoflight/cmd/mode";
+inline constexpr const char* kMotorCommand = "ecoflight/cmd/motor";
+inline constexpr const char* kStatus = "ecoflight/status";
+inline constexpr const char* kTrajectoryRequest = "ecoflight/trajectory/request";
+inline constexpr const char* kTrajectoryReply = "ecoflight/trajectory/reply";
+}  // namespace topic
+
+/// The three QoS classes of docs/topics.md.
+enum class QosClass {
+  Telemetry,  // best effort, volatile, keep last 8: high-rate state
+  Command,    // reliable, volatile, keep last 16
+  Latched,    // reliable, transient local, keep last 1: status and latest results
+};
+
+eprosima::fastdds::dds::DataWriterQos writer_qos(const eprosima::fastdds::dds::DataWriterQos& base, QosClass c,
+                                                 int max_vehicles, int instances_per_vehicle = 1);
+/// `depth` > 0 overrides the class's history depth (a recorder keeps more, so a slow disk does not
+/// overwrite samples it has not taken yet; depth is not part of QoS matching).
+eprosima::fastdds::dds::DataReaderQos reader_qos(const eprosima::fastdds::dds::DataReaderQos& base, QosClass c,
+                                                 int max_vehicles, int instances_per_vehicle = 1, int depth = 0);
+
+/// A typed writer; write() returns false (and logs nothing) when DDS refuses the sample.
+template <class T>
+class Writer {
+ public:
+  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : w_(w) {}
+  bool write(T& sample) { return w_->write(&sample); }
+  /// Blocks until every matched reliable reader acknowledged, at most timeout_s.
+  bool wait_for_acks(double timeout_s);
+  eprosima::fastdds::dds::DataWriter* raw() const { return w_; }
+
+ private:
+  eprosima::fastdds::dds::DataWriter* w_;
+};
+
+/// A typed reader that hands every valid sample of one vehicle to a callback (DDS listener thread).
+template <class T>
+class Reader : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  using Callback = std::function<void(const T&)>;
+  Reader(std::optional<std::uint32_t> vehicle, Callback cb) : vehicle_(vehicle), cb_(std::move(cb)) {}
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    T sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (vehicle_ && sample.vehicle_id() != *vehicle_) continue;
+      cb_(sample);
+    }
+  }
+
+ private:
+  std::optional<std::uint32_t> vehicle_;
+  Callback cb_;
+};
+
+/// One DomainParticipant with one publisher and one subscriber; owns every topic, reader and writer.
+class Participant {
+ public:
+  /// `name` is the participant name seen by discovery tools ("ecoflight-plant").
+  Participant(const Settings& settings, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  const Settings& settings() const { return settings_; }
+  std::string topic_name(const std::string& suffix) const { return settings_.topic_prefix + suffix; }
+
+  /// PubSubType is fastddsgen's `ecoflight::XPubSubType`; its data type is `typename PST::type`.
+  template <class PST>
+  Writer<typename PST::type> writer(const std::string& suffix, QosClass qos, int instances_per_vehicle = 1) {
+    auto* t = topic<PST>(suffix);
+    auto* w = publisher_->create_datawriter(
+        t, writer_qos(publisher_->get_default_datawriter_qos(), qos, settings_.max_vehicles, instances_per_vehicle));
+    if (!w) throw DdsError("cannot create a DataWriter on topic '" + t->get_name() + "'");
+    return Writer<typename PST::type>(w);
+  }
+
+  /// Samples of this participant's vehicle only (all vehicles when `all_vehicles`).
+  template <class PST>
+  void reader(const std::string& suffix, QosClass qos, typename Reader<typename PST::type>::Callback cb,
+              int instances_per_vehicle = 1, bool all_vehicles = false, int depth = 0) {
+    auto* t = topic<PST>(suffix);
+    auto listener = std::make_unique<Reader<typename PST::type>>(
+        all_vehicles ? std::nullopt : std::optional<std::uint32_t>(settings_.vehicle_id), std::move(cb));
+    auto* r = subscriber_->create_datareader(
+        t, reader_qos(subscriber_->get_default_datareader_qos(), qos, settings_.max_vehicles, instances_per_vehicle, depth),
+        listener.get());
+    if (!r) throw DdsError("cannot create a DataReader on topic '" + t->get_name() + "'");
+    listeners_.push_back(std::move(listener));
+  }
+
+  /// Deletes every reader (and its listener). Call before the state the callbacks use goes away;
+  /// ReaderScope does it on scope exit.
+  void delete_readers();
+  /// Detaches every listener and deletes all entities (also done by the destructor).
+  void close();
+
+ private:
+  template <class PST>
+  eprosima::fastdds::dds::Topic* topic(const std::string& suffix);
+  eprosima::fastdds::dds::Topic* make_topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+
+  Settings settings_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::vector<std::unique_ptr<eprosima::fastdds::dds::DataReaderListener>> listeners_;
+};
+
+/// Deletes the participant's readers when it goes out of scope: declare it after the objects the
+/// reader callbacks capture and before creating the readers.
+class ReaderScope {
+ public:
+  explicit ReaderScope(Participant& p) : p_(p) {}
+  ~ReaderScope() { p_.delete_readers(); }
+  ReaderScope(const ReaderScope&) = delete;
+  ReaderScope& operator=(const ReaderScope&) = delete;
+
+ private:
+  Participant& p_;
+};
+
+template <class PST>
+eprosima::fastdds::dds::Topic* Participant::topic(const std::string& suffix) {
+  const std::string name = topic_name(suffix);
+  if (auto it = topics_.find(name); it != topics_.end()) return it->second;
+  eprosima::fastdds::dds::TypeSupport type(new PST());
+  // Cyclone DDS 0.10 rejects the TYPE_INFORMATION parameter Fast DDS 2.9 announces
+  // (docs/topics.md); without it both directions interoperate on XCDR1.
+  type->auto_fill_type_information(false);
+  type->auto_fill_type_object(false);
+  return make_topic(name, type);
+}
+
+template <class T>
+bool Writer<T>::wait_for_acks(double timeout_s) {
+  const auto sec = static_cast<std::int32_t>(timeout_s);
+  const auto nsec = static_cast<std::uint32_t>((timeout_s - sec) * 1e9);
+  return w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(sec, nsec)) ==
+         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+}
+
+}  // namespace ecoflight::dds

@@ -1,0 +1,143 @@
+#include "ecoflight/dds/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include <charconv>
+#include <cstdlib>
+#include <limits>
+
+namespace ecoflight::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+template <class Int>
+std::optional<Int> env_integer(const char* name, Int lo, Int hi) {
+  const char* text = std::getenv(name);
+  if (!text || !*text) return std::nullopt;
+  long long v = 0;
+  const char* end = text + std::char_traits<char>::length(text);
+  const auto res = std::from_chars(text, end, v);
+  if (res.ec != std::errc() || res.ptr != end || v < static_cast<long long>(lo) || v > static_cast<long long>(hi))
+    throw DdsError(std::string("environment variable ") + name + "='" + text + "' is not an integer in [" +
+                   std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<Int>(v);
+}
+
+struct Depths {
+  int depth;
+};
+
+Depths depth_of(QosClass c) {
+  switch (c) {
+    case QosClass::Telemetry: return {8};
+    case QosClass::Command: return {16};
+    case QosClass::Latched: return {1};
+  }
+  return {1};
+}
+
+template <class Qos>
+void apply(Qos& q, QosClass c, int max_vehicles, int instances_per_vehicle, int depth_override = 0) {
+  const int depth = depth_override > 0 ? depth_override : depth_of(c).depth;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+  q.reliability().kind = c == QosClass::Telemetry ? fdds::BEST_EFFORT_RELIABILITY_QOS : fdds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = c == QosClass::Latched ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  // Fast DDS' default of 10 instances would stall keyed topics with more vehicles (toolchain notes).
+  const int instances = max_vehicles * instances_per_vehicle;
+  q.resource_limits().max_instances = instances;
+  q.resource_limits().max_samples_per_instance = depth;
+  q.resource_limits().max_samples = instances * depth;
+  q.resource_limits().allocated_samples = std::min(instances * depth, 64);
+}
+
+}  // namespace
+
+Settings resolve_settings(const DdsConfig& dds) {
+  Settings s;
+  s.domain_id = dds.domain_id;
+  s.vehicle_id = static_cast<std::uint32_t>(dds.vehicle_id);
+  s.topic_prefix = dds.topic_prefix;
+  s.max_vehicles = dds.max_vehicles;
+  if (auto v = env_integer<int>("ECOFLIGHT_DOMAIN_ID", 0, 232)) s.domain_id = *v;
+  if (auto v = env_integer<long long>("ECOFLIGHT_VEHICLE_ID", 0, std::numeric_limits<std::uint32_t>::max()))
+    s.vehicle_id = static_cast<std::uint32_t>(*v);
+  if (const char* p = std::getenv("ECOFLIGHT_TOPIC_PREFIX")) s.topic_prefix = p;
+  return s;
+}
+
+fdds::DataWriterQos writer_qos(const fdds::DataWriterQos& base, QosClass c, int max_vehicles, int instances_per_vehicle) {
+  fdds::DataWriterQos q = base;
+  apply(q, c, max_vehicles, instances_per_vehicle);
+  // Readers acknowledge only after a writer HEARTBEAT: with Fast DDS' 3 s default a late joiner got
+  // the latched status, and Heartbeat::finish() the acks it waits for, only with the next sample.
+  if (c != QosClass::Telemetry) q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  return q;
+}
+
+fdds::DataReaderQos reader_qos(const fdds::DataReaderQos& base, QosClass c, int max_vehicles, int instances_per_vehicle,
+                               int depth) {
+  fdds::DataReaderQos q = base;
+  apply(q, c, max_vehicles, instances_per_vehicle, depth);
+  return q;
+}
+
+Participant::Participant(const Settings& settings, const std::string& name) : settings_(settings) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // Honours FASTRTPS_DEFAULT_PROFILES_FILE (and DEFAULT_FASTRTPS_PROFILES.xml): the default
+  // participant profile there becomes our base QoS.
+  factory->load_profiles();
+  fdds::DomainParticipantQos pq = factory->get_default_participant_qos();
+  pq.name(name);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(settings_.domain_id), pq);
+  if (!participant_) throw DdsError("cannot create a DDS participant on domain " + std::to_string(settings_.domain_id));
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) {
+    close();
+    throw DdsError("cannot create a DDS publisher/subscriber");
+  }
+}
+
+Participant::~Participant() { close(); }
+
+void Participant::delete_readers() {
+  if (!subscriber_) return;
+  std::vector<fdds::DataReader*> readers;
+  subscriber_->get_datareaders(readers);
+  for (auto* r : readers) r->set_listener(nullptr);
+  for (auto* r : readers) subscriber_->delete_datareader(r);
+  listeners_.clear();
+}
+
+void Participant::close() {
+  if (!participant_) return;
+  // Readers first, so no listener runs while the rest goes away.
+  if (subscriber_) {
+    std::vector<fdds::DataReader*> readers;
+    subscriber_->get_datareaders(readers);
+    for (auto* r : readers) r->set_listener(nullptr);
+  }
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+  publisher_ = nullptr;
+  subscriber_ = nullptr;
+  topics_.clear();
+  listeners_.clear();
+}
+
+fdds::Topic* Participant::make_topic(const std::string& name, fdds::TypeSupport type) {
+  if (type.register_type(participant_) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK &&
+      participant_->find_type(type.get_type_name()).empty())
+    throw DdsError("cannot register DDS type '" + type.get_type_name() + "'");
+  auto* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (!t) throw DdsError("cannot create DDS topic '" + name + "' of type '" + type.get_type_name() + "'");
+  topics_.emplace(name, t);
+  return t;
+}
+
+}  // namespace ecoflight::dds

@@ -1,0 +1,33 @@
+# DDS types: fastddsgen generates C++ from ecoflight.idl at build time into the build tree.
+# Generated code is never committed.
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+set(ECOFLIGHT_IDL ${CMAKE_CURRENT_SOURCE_DIR}/ecoflight.idl)
+set(ECOFLIGHT_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(ECOFLIGHT_IDL_SOURCES
+  ${ECOFLIGHT_IDL_OUT}/ecoflight.cxx
+  ${ECOFLIGHT_IDL_OUT}/ecoflightPubSubTypes.cxx
+  ${ECOFLIGHT_IDL_OUT}/ecoflightTypeObject.cxx)
+set(ECOFLIGHT_IDL_HEADERS
+  ${ECOFLIGHT_IDL_OUT}/ecoflight.h
+  ${ECOFLIGHT_IDL_OUT}/ecoflightPubSubTypes.h
+  ${ECOFLIGHT_IDL_OUT}/ecoflightTypeObject.h)
+
+add_custom_command(
+  OUTPUT ${ECOFLIGHT_IDL_SOURCES} ${ECOFLIGHT_IDL_HEADERS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ECOFLIGHT_IDL_OUT}
+  COMMAND ${FASTDDSGEN} -replace -typeobject -d ${ECOFLIGHT_IDL_OUT} ${ECOFLIGHT_IDL}
+  DEPENDS ${ECOFLIGHT_IDL}
+  COMMENT "fastddsgen: generating DDS types from ecoflight.idl"
+  VERBATIM)
+
+add_library(ecoflight_idl STATIC ${ECOFLIGHT_IDL_SOURCES} ${ECOFLIGHT_IDL_HEADERS})
+add_library(ecoflight::idl ALIAS ecoflight_idl)
+# Generated code: include as <ecoflight.h>, <ecoflightPubSubTypes.h>; not held to our warning flags.
+target_include_directories(ecoflight_idl SYSTEM PUBLIC ${ECOFLIGHT_IDL_OUT})
+target_link_libraries(ecoflight_idl PUBLIC fastrtps fastcdr)
+set_target_properties(ecoflight_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The IDL itself, installed next to the binaries' docs for other DDS vendors' tools (Cyclone idlc).
+set(ECOFLIGHT_IDL_FILE ${ECOFLIGHT_IDL} CACHE INTERNAL "ecoflight.idl path")

@@ -1,0 +1,69 @@
+#include "energy_monitor_core.hpp"
+
+#include <cmath>
+
+namespace ecoflight {
+
+namespace {
+double motor_total(const MotorPowerModel& pm, const std::array<double, 16>& x, const std::array<double, 4>& a,
+                   std::array<double, 4>* per_motor) {
+  double sum = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const double p = pm.power_W(x[12 + i], a[i]);
+    if (per_motor) (*per_motor)[i] = p;
+    sum += p;
+  }
+  return sum;
+}
+}  // namespace
+
+EnergyMonitorCore::EnergyMonitorCore(const Vehicle& vehicle, const EnergyMonitorConfig& cfg)
+    : vehicle_(vehicle), power_(MotorPowerModel::from(vehicle)), method_(downwash_from_string(cfg.downwash)), dv_(cfg.epm_dv_mps) {}
+
+EnergyMonitorCore::Epm EnergyMonitorCore::epm_at(double v) const {
+  const double e0 = epm_Jpm(vehicle_, v, method_);
+  const double e1 = epm_Jpm(vehicle_, v + dv_, method_);
+  return {e0, e1, (e1 - e0) / dv_};
+}
+
+std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::update(const MonitorInput& in) {
+  if (have_ && in.step == prev_.step) return Result{last_, false};
+  if (have_ && in.step < prev_.step) return std::nullopt;
+  EnergyOutput o = last_;
+  o.step = in.step;
+  o.sim_time_ns = in.sim_time_ns;
+  o.mode = in.mode;
+  o.phase = in.phase;
+  o.airspeed_mps = in.airspeed_mps;
+  const double avionics = vehicle_.p.energy.avionics_power_W;
+  o.total_power_eq28_W = motor_total(power_, in.x, in.last_input_radps2, &o.motor_power_eq28_W) + avionics;
+  if (have_) {
+    // Trapezoid over [t_prev, t]: the input held over this interval is the new sample's last_input.
+    const double dt = static_cast<double>(in.sim_time_ns - prev_.sim_time_ns) * 1e-9;
+    const double p0 = motor_total(power_, prev_.x, in.last_input_radps2, nullptr) + avionics;
+    const double dE = 0.5 * (p0 + o.total_power_eq28_W) * dt;
+    o.energy_eq28_J += dE;
+    const int ph = (prev_.phase >= 0 && prev_.phase < 4) ? prev_.phase : 0;
+    o.energy_phase_eq28_J[ph] += dE;
+    const double dist = std::hypot(in.x[0] - prev_.x[0], in.x[1] - prev_.x[1]);
+    o.ground_distance_m += dist;
+    if (ph == 2) cruise_energy_J_ += dE, cruise_distance_m_ += dist;
+  }
+  const auto& b = vehicle_.p.battery;
+  o.battery_energy_left_J = vehicle_.d.usable_energy_J - o.energy_eq28_J;
+  o.state_of_charge = 1.0 - o.energy_eq28_J / (vehicle_.p.drone.battery.mass_kg * b.specific_energy_Jpkg);
+  o.downwash = method_;
+  o.epm_dv_mps = dv_;
+  const Epm e = epm_at(in.airspeed_mps);
+  o.epm_model_Jpm = e.epm;
+  o.epm_model_perturbed_Jpm = e.perturbed;
+  o.epm_gradient_Jpm_per_mps = e.gradient;
+  o.measured_epm_eq28_Jpm = in.ground_speed_mps > 0.1 ? o.total_power_eq28_W / in.ground_speed_mps : 0.0;
+  o.cruise_energy_per_ground_m_eq28_Jpm = cruise_distance_m_ > 1e-6 ? cruise_energy_J_ / cruise_distance_m_ : 0.0;
+  prev_ = in;
+  have_ = true;
+  last_ = o;
+  return Result{o, true};
+}
+
+}  // namespace ecoflight

@@ -1,0 +1,88 @@
+// EnergyMonitorCore: energy bookkeeping of one vehicle from its plant states, without DDS.
+//
+// Two models, kept apart and named in every output field:
+//  - eq28: motor electrical power (paper eq. 28, ecoflight::MotorPowerModel) from the measured motor
+//    speeds and the motor accelerations held over each step, integrated over sim time (trapezoid
+//    per step) in total and per flight phase; battery energy left and state of charge (Table 1).
+//  - epm: Kirschstein's cruise energy per metre (eq. 2, nominal parameters, configurable downwash)
+//    at the measured airspeed and its forward-difference gradient (eq. 8).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "ecoflight/config.hpp"
+#include "ecoflight/cruise.hpp"
+#include "ecoflight/motor.hpp"
+#include "ecoflight/params.hpp"
+
+namespace ecoflight {
+
+/// The plant-state fields the monitor needs (the service copies them from PlantState).
+struct MonitorInput {
+  std::uint64_t step = 0;
+  std::int64_t sim_time_ns = 0;
+  std::array<double, 16> x{};
+  std::array<double, 4> last_input_radps2{};  // held over the step that ended at this sample
+  double airspeed_mps = 0.0;
+  double ground_speed_mps = 0.0;
+  int mode = 0;   // FlightMode
+  int phase = 0;  // FlightPhase, 0..3
+};
+
+struct EnergyOutput {
+  std::uint64_t step = 0;
+  std::int64_t sim_time_ns = 0;
+  int mode = 0;
+  int phase = 0;
+  double airspeed_mps = 0.0;
+  std::array<double, 4> motor_power_eq28_W{};
+  double total_power_eq28_W = 0.0;
+  double energy_eq28_J = 0.0;
+  std::array<double, 4> energy_phase_eq28_J{};
+  double battery_energy_left_J = 0.0;
+  double state_of_charge = 1.0;
+  Downwash downwash = Downwash::Root;
+  double epm_model_Jpm = 0.0;
+  double epm_model_perturbed_Jpm = 0.0;
+  double epm_dv_mps = 0.0;
+  double epm_gradient_Jpm_per_mps = 0.0;
+  double measured_epm_eq28_Jpm = 0.0;  // 0 while the ground speed is below 0.1 m/s
+  double cruise_energy_per_ground_m_eq28_Jpm = 0.0;
+  double ground_distance_m = 0.0;
+};
+
+class EnergyMonitorCore {
+ public:
+  EnergyMonitorCore(const Vehicle& vehicle, const EnergyMonitorConfig& cfg);
+
+  /// Processes one plant state. A repeat of the last step returns the cached output unchanged
+  /// (`fresh` = false); an older step is ignored (nullopt). Gaps (lost samples) are integrated
+  /// over with the newer sample's held input.
+  struct Result {
+    EnergyOutput out;
+    bool fresh;
+  };
+  std::optional<Result> update(const MonitorInput& in);
+
+  /// Eq. (8) at an airspeed: {EPM(V), EPM(V + dV), gradient}.
+  struct Epm {
+    double epm, perturbed, gradient;
+  };
+  Epm epm_at(double airspeed_mps) const;
+  const EnergyOutput& last() const { return last_; }
+
+ private:
+  Vehicle vehicle_;
+  MotorPowerModel power_;
+  Downwash method_;
+  double dv_;
+  bool have_ = false;
+  MonitorInput prev_;
+  EnergyOutput last_;
+  double cruise_energy_J_ = 0.0;
+  double cruise_distance_m_ = 0.0;
+};
+
+}  // namespace ecoflight

@@ -1,0 +1,149 @@
+#include "flight_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace ecoflight {
+
+namespace {
+double wrap_pi(double a) {
+  while (a > std::numbers::pi) a -= 2.0 * std::numbers::pi;
+  while (a < -std::numbers::pi) a += 2.0 * std::numbers::pi;
+  return a;
+}
+}  // namespace
+
+FlightController::FlightController(const QuadrotorModel& model, const DynamicsOptions& dyn, double max_speed_radps,
+                                   bool clamp_speed, double period_s, const ControllerGains& gains)
+    : m_(model), dyn_(dyn), w_max_(max_speed_radps), clamp_(clamp_speed), dt_(period_s), g_(gains) {
+  // The discrete motor loop w += dt/tau (w* - w) must not overshoot.
+  g_.motor_tau_s = std::max(g_.motor_tau_s, 1.5 * dt_);
+}
+
+void FlightController::reset_integrators() { airspeed_integral_ = altitude_integral_ = 0.0; }
+
+Eigen::Vector3d FlightController::drag_accel(const Eigen::Vector3d& u) const {
+  double area = 0.0;
+  if (dyn_.drag == BodyDrag::Body) area = m_.body_drag_area_m2;
+  if (dyn_.drag == BodyDrag::AllSections) area = m_.all_drag_area_m2;
+  const double kd = 0.5 * area * m_.air_density_kgpm3 / m_.mass_kg;
+  return Eigen::Vector3d(kd * u.x() * std::abs(u.x()), kd * u.y() * std::abs(u.y()), kd * u.z() * std::abs(u.z()));
+}
+
+QuadState<double> FlightController::trim(double airspeed_mps, double heading_rad, const Eigen::Vector3d& position,
+                                         const Eigen::Vector3d& wind) const {
+  const Eigen::Vector3d h(std::cos(heading_rad), std::sin(heading_rad), 0.0);
+  const Eigen::Vector3d air = airspeed_mps * h;
+  const Eigen::Vector3d v = air + Eigen::Vector3d(wind.x(), wind.y(), 0.0);
+  // Thrust balances gravity and drag: F = m (g e_z + drag(u)).
+  const Eigen::Vector3d F = m_.mass_kg * (Eigen::Vector3d(0, 0, m_.gravity_mps2) + drag_accel(air));
+  const double T = F.norm();
+  const double f1 = F.x() * std::cos(heading_rad) + F.y() * std::sin(heading_rad);
+  const double f2 = F.x() * std::sin(heading_rad) - F.y() * std::cos(heading_rad);
+  QuadState<double> x = QuadState<double>::Zero();
+  x.segment<3>(sx::X) = position;
+  x.segment<3>(sx::VX) = v;
+  x[sx::PHI] = std::asin(std::clamp(f2 / T, -1.0, 1.0));
+  x[sx::THETA] = std::atan2(f1, F.z());
+  x[sx::PSI] = heading_rad;
+  const double w = std::sqrt(T / (4.0 * m_.thrust_factor_Ns2));
+  for (int i = 0; i < 4; ++i) x[sx::W1 + i] = w;
+  return x;
+}
+
+ControlOutput FlightController::inner(const QuadState<double>& x, const Eigen::Vector3d& wind, Eigen::Vector3d a,
+                                      double psi_d, const QuadInput<double>& u_ff) {
+  // Horizontal acceleration limit.
+  const double ah = std::hypot(a.x(), a.y());
+  if (ah > g_.max_accel_mps2) a.head<2>() *= g_.max_accel_mps2 / ah;
+  const Eigen::Vector3d air = x.segment<3>(sx::VX) - wind;
+  Eigen::Vector3d F = m_.mass_kg * (a + Eigen::Vector3d(0, 0, m_.gravity_mps2) + drag_accel(air));
+  F.z() = std::max(F.z(), 0.1 * m_.mass_kg * m_.gravity_mps2);
+  // Tilt limit: keep the vertical component, shorten the horizontal one.
+  const double fh = std::hypot(F.x(), F.y());
+  const double fh_max = F.z() * std::tan(g_.max_tilt_rad);
+  if (fh > fh_max) F.head<2>() *= fh_max / fh;
+  const double T = F.norm();
+  const double cpsi = std::cos(x[sx::PSI]), spsi = std::sin(x[sx::PSI]);
+  const double f1 = F.x() * cpsi + F.y() * spsi;  // = T cos(phi) sin(theta)
+  const double f2 = F.x() * spsi - F.y() * cpsi;  // = T sin(phi)
+  const double phi_d = std::asin(std::clamp(f2 / T, -1.0, 1.0));
+  const double theta_d = std::atan2(f1, F.z());
+
+  const double phi = x[sx::PHI], theta = x[sx::THETA], psi = x[sx::PSI];
+  const double p = x[sx::P], q = x[sx::Q], r = x[sx::R];
+  const double phi_dd = g_.attitude_kp * (phi_d - phi) - g_.attitude_kd * p;
+  const double theta_dd = g_.attitude_kp * (theta_d - theta) - g_.attitude_kd * q;
+  const double psi_dd = g_.yaw_kp * wrap_pi(psi_d - psi) - g_.yaw_kd * r;
+
+  // Invert eqs. (21)-(23) for the rotor thrust differences and the yaw torque.
+  const double wbar = x[sx::W1] - x[sx::W2] + x[sx::W3] - x[sx::W4];
+  const double J = m_.rotor_inertia_kgm2, l = m_.arm_m;
+  const double L = m_.Ix / l * (phi_dd - (m_.Iy - m_.Iz) / m_.Ix * q * r + J / m_.Ix * q * wbar);    // F2 - F4
+  const double M = m_.Iy / l * (theta_dd - (m_.Iz - m_.Ix) / m_.Iy * p * r - J / m_.Iy * p * wbar);  // F3 - F1
+  const double N = m_.Iz * (psi_dd - (m_.Ix - m_.Iy) / m_.Iz * p * q);                               // yaw torque
+  // Thrust per rotor as tilt: T = sum F_i; with the attitude at its set-point T is exact.
+  const double kb = m_.thrust_factor_Ns2, kt = m_.drag_factor_Nms2;
+  const double S = T / kb, D = N / kt;  // sum and (1 - 2 + 3 - 4) of w_i^2
+  const double A = 0.5 * (S + D), B = 0.5 * (S - D);  // w1^2 + w3^2, w2^2 + w4^2
+  std::array<double, 4> s{0.5 * (A - M / kb), 0.5 * (B + L / kb), 0.5 * (A + M / kb), 0.5 * (B - L / kb)};
+
+  ControlOutput out;
+  const double w_max2 = w_max_ * w_max_;
+  for (int i = 0; i < 4; ++i) {
+    double si = std::max(s[i], 0.0);
+    if (clamp_ && si > w_max2) si = w_max2, out.saturated = true;
+    out.speed_target_radps[i] = std::sqrt(si);
+    const double ui = (out.speed_target_radps[i] - x[sx::W1 + i]) / g_.motor_tau_s + u_ff[i];
+    out.u[i] = std::clamp(ui, -g_.max_motor_accel_radps2, g_.max_motor_accel_radps2);
+  }
+  return out;
+}
+
+ControlOutput FlightController::cruise(const QuadState<double>& x, const Eigen::Vector3d& wind, double airspeed_mps,
+                                       double heading_rad, double altitude_m, const Eigen::Vector2d& corridor_point) {
+  const Eigen::Vector2d h(std::cos(heading_rad), std::sin(heading_rad));
+  const Eigen::Vector2d n(-h.y(), h.x());
+  const Eigen::Vector2d pos(x[sx::X], x[sx::Y]);
+  const Eigen::Vector2d vel(x[sx::VX], x[sx::VY]);
+  const Eigen::Vector2d air = vel - wind.head<2>();
+  // Lateral: stay on the corridor line (ground track).
+  const double cross = (pos - corridor_point).dot(n);
+  const double a_lat = -g_.position_kp * cross - g_.position_kd * vel.dot(n);
+  // Along track: the air-relative speed that makes the total airspeed the commanded one.
+  const double air_lat = air.dot(n), air_z = x[sx::VZ] - wind.z();
+  const double target_along = std::sqrt(std::max(airspeed_mps * airspeed_mps - air_lat * air_lat - air_z * air_z, 0.0));
+  const double e_v = target_along - air.dot(h);
+  airspeed_integral_ = std::clamp(airspeed_integral_ + g_.airspeed_ki * e_v * dt_, -g_.integral_limit_mps, g_.integral_limit_mps);
+  const double a_along = g_.airspeed_kp * e_v + airspeed_integral_;
+  // Altitude.
+  const double e_z = altitude_m - x[sx::Z];
+  altitude_integral_ = std::clamp(altitude_integral_ + g_.altitude_ki * e_z * dt_, -g_.integral_limit_mps, g_.integral_limit_mps);
+  const double a_z = g_.altitude_kp * e_z - g_.altitude_kd * x[sx::VZ] + altitude_integral_;
+  Eigen::Vector3d a;
+  a.head<2>() = a_along * h + a_lat * n;
+  a.z() = a_z;
+  return inner(x, wind, a, heading_rad);
+}
+
+ControlOutput FlightController::hover(const QuadState<double>& x, const Eigen::Vector3d& wind,
+                                      const Eigen::Vector3d& position, double heading_rad) {
+  const Eigen::Vector3d e = position - x.segment<3>(sx::X);
+  const Eigen::Vector3d v = x.segment<3>(sx::VX);
+  altitude_integral_ = std::clamp(altitude_integral_ + g_.altitude_ki * e.z() * dt_, -g_.integral_limit_mps, g_.integral_limit_mps);
+  Eigen::Vector3d a;
+  a.head<2>() = g_.position_kp * e.head<2>() - g_.position_kd * v.head<2>();
+  a.z() = g_.altitude_kp * e.z() - g_.altitude_kd * v.z() + altitude_integral_;
+  return inner(x, wind, a, heading_rad);
+}
+
+ControlOutput FlightController::track(const QuadState<double>& x, const Eigen::Vector3d& wind, const QuadState<double>& ref,
+                                      const Eigen::Vector3d& ref_accel, const QuadInput<double>& u_ff) {
+  const Eigen::Vector3d e = ref.segment<3>(sx::X) - x.segment<3>(sx::X);
+  const Eigen::Vector3d ev = ref.segment<3>(sx::VX) - x.segment<3>(sx::VX);
+  const Eigen::Vector3d a = ref_accel + g_.position_kp * e + g_.position_kd * ev;
+  return inner(x, wind, a, ref[sx::PSI], u_ff);
+}
+
+}  // namespace ecoflight

@@ -1,0 +1,4 @@
+if(TARGET ecoflight_dds)
+  add_executable(ecoflight-recorder main.cpp)
+  target_link_libraries(ecoflight-recorder PRIVATE ecoflight::dds ecoflight_warnings)
+endif()

@@ -1,0 +1,100 @@
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include "ecoflight/config.hpp"
+#include "ecoflight/dds/participant.hpp"
+
+namespace ecoflight {
+namespace {
+
+TEST(CosimConfig, DefaultsAreTheDocumentedOnes) {
+  const Config c = default_config();
+  EXPECT_EQ(c.cosim.sim.time_mode, "lockstep");
+  EXPECT_EQ(c.cosim.sim.step_ns, 10'000'000);
+  EXPECT_EQ(c.cosim.cruise_regulator.trigger_time_s, 4.0);
+  EXPECT_EQ(c.cosim.energy_monitor.downwash, "root");
+  EXPECT_EQ(c.cosim.plant.initial_mode, "cruise");
+}
+
+TEST(CosimConfig, KeysLoadAndValidate) {
+  const Config c = load_config_string(R"(version: 1
+sim: {time_mode: realtime, step_ns: 5000000, speed_factor: 4, lockstep_wait_for: "energy_monitor"}
+dds: {domain_id: 42, vehicle_id: 7, topic_prefix: "fleetA/"}
+plant: {initial_airspeed_mps: 20, drag_model: all_sections, wind: {steady_x_mps: -3, gust_model: one_cosine, gust_seed: 9}}
+energy_monitor: {downwash: glauert, epm_dv_mps: 0.05}
+cruise_regulator: {kp: 0.5, trigger_time_s: 2})");
+  EXPECT_EQ(c.cosim.sim.time_mode, "realtime");
+  EXPECT_EQ(c.cosim.sim.step_ns, 5'000'000);
+  EXPECT_EQ(c.cosim.dds.domain_id, 42);
+  EXPECT_EQ(c.cosim.dds.vehicle_id, 7);
+  EXPECT_EQ(c.cosim.dds.topic_prefix, "fleetA/");
+  EXPECT_EQ(c.cosim.plant.drag_model, "all_sections");
+  EXPECT_EQ(c.cosim.plant.wind.steady_x_mps, -3.0);
+  EXPECT_EQ(c.cosim.plant.wind.gust_seed, 9);
+  EXPECT_EQ(c.cosim.energy_monitor.downwash, "glauert");
+  EXPECT_EQ(c.cosim.cruise_regulator.kp, 0.5);
+}
+
+TEST(CosimConfig, BadValuesNameTheirKey) {
+  auto key_of = [](const std::string& yaml) {
+    try {
+      load_config_string("version: 1\n" + yaml);
+    } catch (const ConfigError& e) {
+      return e.key();
+    }
+    return std::string("<no error>");
+  };
+  EXPECT_EQ(key_of("sim: {time_mode: fast}"), "sim.time_mode");
+  EXPECT_EQ(key_of("sim: {step_ns: 0}"), "sim.step_ns");
+  EXPECT_EQ(key_of("dds: {domain_id: 300}"), "dds.domain_id");
+  EXPECT_EQ(key_of("energy_monitor: {downwash: exact}"), "energy_monitor.downwash");
+  EXPECT_EQ(key_of("energy_monitor: {epm_dv_mps: 0}"), "energy_monitor.epm_dv_mps");
+  EXPECT_EQ(key_of("cruise_regulator: {kp: -1}"), "cruise_regulator.kp");
+  EXPECT_EQ(key_of("plant: {wind: {gust_model: dryden}}"), "plant.wind.gust_model");
+}
+
+TEST(DdsSettings, EnvironmentOverridesConfig) {
+  DdsConfig d;
+  d.domain_id = 3;
+  d.vehicle_id = 4;
+  d.topic_prefix = "cfg/";
+  ::setenv("ECOFLIGHT_DOMAIN_ID", "17", 1);
+  ::setenv("ECOFLIGHT_VEHICLE_ID", "4000000000", 1);
+  ::setenv("ECOFLIGHT_TOPIC_PREFIX", "env/", 1);
+  const auto s = dds::resolve_settings(d);
+  EXPECT_EQ(s.domain_id, 17);
+  EXPECT_EQ(s.vehicle_id, 4'000'000'000u);
+  EXPECT_EQ(s.topic_prefix, "env/");
+  ::setenv("ECOFLIGHT_DOMAIN_ID", "17x", 1);
+  EXPECT_THROW(dds::resolve_settings(d), dds::DdsError);
+  ::setenv("ECOFLIGHT_DOMAIN_ID", "233", 1);
+  EXPECT_THROW(dds::resolve_settings(d), dds::DdsError);
+  ::unsetenv("ECOFLIGHT_DOMAIN_ID");
+  ::unsetenv("ECOFLIGHT_VEHICLE_ID");
+  ::unsetenv("ECOFLIGHT_TOPIC_PREFIX");
+  const auto plain = dds::resolve_settings(d);
+  EXPECT_EQ(plain.domain_id, 3);
+  EXPECT_EQ(plain.vehicle_id, 4u);
+  EXPECT_EQ(plain.topic_prefix, "cfg/");
+}
+
+TEST(DdsQos, ClassesFollowTheTopicMap) {
+  namespace f = eprosima::fastdds::dds;
+  const f::DataWriterQos base;
+  const auto t = dds::writer_qos(base, dds::QosClass::Telemetry, 32);
+  EXPECT_EQ(t.reliability().kind, f::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(t.durability().kind, f::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(t.history().kind, f::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(t.resource_limits().max_instances, 32);
+  const auto c = dds::writer_qos(base, dds::QosClass::Command, 32);
+  EXPECT_EQ(c.reliability().kind, f::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(c.durability().kind, f::VOLATILE_DURABILITY_QOS);
+  const auto l = dds::reader_qos(f::DataReaderQos(), dds::QosClass::Latched, 32, 16);
+  EXPECT_EQ(l.reliability().kind, f::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(l.durability().kind, f::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(l.history().depth, 1);
+  EXPECT_EQ(l.resource_limits().max_instances, 32 * 16);  // well above Fast DDS' default of 10
+}
+
+}  // namespace
+}  // namespace ecoflight

@@ -1,0 +1,124 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cruise_regulator_core.hpp"
+#include "ecoflight/config.hpp"
+#include "ecoflight/cruise.hpp"
+
+namespace ecoflight {
+namespace {
+
+constexpr std::int64_t kStep = 10'000'000;
+
+RegulatorInput at(std::uint64_t step, double v, double g, bool cruise = true) {
+  return RegulatorInput{step, static_cast<std::int64_t>(step) * kStep, v, g, cruise};
+}
+
+TEST(CruiseRegulatorCore, RunsAtItsOwnRateAndCachesRepeats) {
+  const Config c = default_config();  // 20 Hz on a 10 ms step: every 5th step
+  CruiseRegulatorCore r(c.cosim.cruise_regulator, kStep);
+  EXPECT_EQ(r.period_steps(), 5u);
+  EXPECT_TRUE(r.update(at(0, 5.0, -10.0)));
+  EXPECT_FALSE(r.update(at(1, 5.0, -10.0)));
+  const auto a = r.update(at(5, 5.0, -10.0));
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(a->fresh);
+  const auto again = r.update(at(5, 5.0, -10.0));
+  ASSERT_TRUE(again);
+  EXPECT_FALSE(again->fresh);
+  EXPECT_EQ(again->out.airspeed_cmd_mps, a->out.airspeed_cmd_mps);
+  EXPECT_FALSE(r.update(at(0, 5.0, -10.0)));  // older than answered
+}
+
+TEST(CruiseRegulatorCore, InactiveBeforeTriggerAndOutsideCruise) {
+  const Config c = default_config();
+  CruiseRegulatorCore r(c.cosim.cruise_regulator, kStep);
+  for (std::uint64_t k = 0; k < 400; k += 5) {
+    const auto o = r.update(at(k, 7.0 + 0.001 * static_cast<double>(k), -8.0));
+    ASSERT_TRUE(o);
+    EXPECT_FALSE(o->out.active);
+    EXPECT_EQ(o->out.airspeed_cmd_mps, 7.0);  // the airspeed first seen
+  }
+  const auto on = r.update(at(400, 7.0, -8.0));
+  EXPECT_TRUE(on->out.active);
+  EXPECT_GT(on->out.airspeed_cmd_mps, 7.0);  // negative gradient: speed up
+  const auto off = r.update(at(405, 7.0, -8.0, false));
+  EXPECT_FALSE(off->out.active);
+  EXPECT_EQ(off->out.airspeed_cmd_mps, on->out.airspeed_cmd_mps);  // holds the last command
+}
+
+TEST(CruiseRegulatorCore, Eq9SignRateLimitAndBounds) {
+  Config c = default_config();
+  auto& rc = c.cosim.cruise_regulator;
+  rc.trigger_time_s = 0.0;
+  rc.kp = 0.01, rc.ki = 0.0, rc.kd = 0.0;
+  rc.rate_limit_mps2 = 1.0;
+  {
+    CruiseRegulatorCore r(rc, kStep);
+    const auto o = r.update(at(0, 12.0, 2.0));  // positive gradient: slow down, by kp g
+    EXPECT_DOUBLE_EQ(o->out.airspeed_cmd_mps, 12.0 - 0.02);
+    EXPECT_DOUBLE_EQ(o->out.p_term_mps, 0.02);
+  }
+  rc.kp = 10.0;
+  {
+    CruiseRegulatorCore r(rc, kStep);
+    r.update(at(0, 12.0, 0.0));
+    const auto o = r.update(at(5, 12.0, 2.0));  // wants 12 - 20: limited to 1 m/s^2 * 0.05 s
+    EXPECT_NEAR(o->out.airspeed_cmd_mps, 12.0 - 0.05, 1e-12);
+  }
+  rc.rate_limit_mps2 = 1000.0;
+  rc.min_airspeed_mps = 3.0, rc.max_airspeed_mps = 15.0;
+  {
+    CruiseRegulatorCore r(rc, kStep);
+    EXPECT_EQ(r.update(at(0, 12.0, 2.0))->out.airspeed_cmd_mps, 3.0);
+    EXPECT_EQ(r.update(at(5, 12.0, -2.0))->out.airspeed_cmd_mps, 15.0);
+  }
+  rc.min_airspeed_mps = 20.0;
+  EXPECT_THROW(CruiseRegulatorCore(rc, kStep), std::invalid_argument);
+}
+
+TEST(CruiseRegulatorCore, AntiWindupBoundsAndFreezesTheIntegral) {
+  Config c = default_config();
+  auto& rc = c.cosim.cruise_regulator;
+  rc.trigger_time_s = 0.0;
+  rc.kp = 0.0, rc.kd = 0.0, rc.ki = 1.0;
+  rc.integral_limit = 2.0;
+  rc.rate_limit_mps2 = 1000.0;
+  rc.max_airspeed_mps = 40.0;
+  CruiseRegulatorCore r(rc, kStep);
+  RegulatorOutput o;
+  for (std::uint64_t k = 0; k <= 2000; k += 5) o = r.update(at(k, 10.0, -1.0))->out;  // 20 s of -1
+  EXPECT_DOUBLE_EQ(o.i_term_mps, -2.0);  // bounded
+  // Saturated at the upper limit: the integral must not keep growing into it.
+  rc.max_airspeed_mps = 11.0;
+  CruiseRegulatorCore s(rc, kStep);
+  for (std::uint64_t k = 0; k <= 2000; k += 5) o = s.update(at(k, 10.0, -1.0))->out;
+  EXPECT_EQ(o.airspeed_cmd_mps, 11.0);
+  EXPECT_NEAR(o.i_term_mps, -1.0, 0.051);  // stopped where the limit was reached
+}
+
+/// Closed loop against Kirschstein's model with a first-order airspeed response: converges to the
+/// Root optimum (NOTES: 11.93 m/s, 42.49 J/m) from below and above.
+TEST(CruiseRegulatorCore, ClosedLoopConvergesToTheEpmOptimum) {
+  const Config c = default_config();
+  const Vehicle v = Vehicle::from(c.params);
+  const double dv = c.cosim.energy_monitor.epm_dv_mps;
+  const EpmOptimum opt = epm_minimum(v, Downwash::Root);
+  EXPECT_NEAR(opt.airspeed_mps, 11.93, 0.005);
+  for (double v0 : {5.0, 20.0}) {
+    CruiseRegulatorCore r(c.cosim.cruise_regulator, kStep);
+    double va = v0, cmd = v0;
+    const double tau = 0.8;  // s, airspeed response of the plant
+    for (std::uint64_t k = 0; k <= 4000; ++k) {
+      const double g = (epm_Jpm(v, va + dv, Downwash::Root) - epm_Jpm(v, va, Downwash::Root)) / dv;
+      if (auto o = r.update(at(k, va, g))) cmd = o->out.airspeed_cmd_mps;
+      va += (cmd - va) * 0.01 / tau;
+    }
+    EXPECT_NEAR(va, 11.93, 0.1) << "from " << v0;
+    EXPECT_NEAR(epm_Jpm(v, va, Downwash::Root), 42.49, 0.1) << "from " << v0;
+  }
+}
+
+}  // namespace
+}  // namespace ecoflight

@@ -1,0 +1,102 @@
+#include <gtest/gtest.h>
+
+#include "ecoflight/config.hpp"
+#include "energy_monitor_core.hpp"
+
+namespace ecoflight {
+namespace {
+
+MonitorInput sample_at(std::uint64_t step, double w, double v, int phase = 2) {
+  MonitorInput in;
+  in.step = step;
+  in.sim_time_ns = static_cast<std::int64_t>(step) * 10'000'000;
+  for (int i = 0; i < 4; ++i) in.x[12 + i] = w;
+  in.x[0] = v * 0.01 * static_cast<double>(step);  // flying along x
+  in.airspeed_mps = v;
+  in.ground_speed_mps = v;
+  in.mode = 1;
+  in.phase = phase;
+  return in;
+}
+
+TEST(EnergyMonitorCore, PowerPerMotorIsEq28) {
+  const Config c = default_config();
+  const Vehicle v = Vehicle::from(c.params);
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  auto in = sample_at(0, 1145.0, 12.0);
+  in.last_input_radps2 = {100.0, 0.0, 0.0, 0.0};
+  const auto r = m.update(in);
+  ASSERT_TRUE(r);
+  const auto pm = MotorPowerModel::from(v);
+  EXPECT_DOUBLE_EQ(r->out.motor_power_eq28_W[0], pm.power_W(1145.0, 100.0));
+  EXPECT_DOUBLE_EQ(r->out.motor_power_eq28_W[1], pm.power_W(1145.0, 0.0));
+  EXPECT_NEAR(r->out.motor_power_eq28_W[1], 529.2, 0.5);  // NOTES reference value
+  EXPECT_EQ(r->out.energy_eq28_J, 0.0);                   // nothing integrated yet
+  EXPECT_EQ(r->out.state_of_charge, 1.0);
+}
+
+TEST(EnergyMonitorCore, IntegratesOverSimTimePerPhaseAndDrainsTheBattery) {
+  const Config c = default_config();
+  const Vehicle v = Vehicle::from(c.params);
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  const double P = 4 * MotorPowerModel::from(v).power_W(1000.0, 0.0);
+  for (std::uint64_t k = 0; k <= 100; ++k) m.update(sample_at(k, 1000.0, 10.0, k < 50 ? 0 : 2));
+  const auto& o = m.last();
+  EXPECT_NEAR(o.energy_eq28_J, P * 1.0, 1e-9 * P);
+  // Interval k-1 -> k is booked to the phase of sample k-1.
+  EXPECT_NEAR(o.energy_phase_eq28_J[0], P * 0.5, 1e-9 * P);
+  EXPECT_NEAR(o.energy_phase_eq28_J[2], P * 0.5, 1e-9 * P);
+  EXPECT_NEAR(o.battery_energy_left_J, v.d.usable_energy_J - P, 1e-6);
+  EXPECT_NEAR(o.state_of_charge, 1.0 - P / (1.0 * 540000.0), 1e-12);
+  EXPECT_NEAR(o.ground_distance_m, 10.0, 1e-9);
+  EXPECT_NEAR(o.cruise_energy_per_ground_m_eq28_Jpm, P * 0.5 / 5.0, 1e-6);
+  EXPECT_NEAR(o.measured_epm_eq28_Jpm, P / 10.0, 1e-9);
+}
+
+TEST(EnergyMonitorCore, EpmAndGradientAreEq2AndEq8) {
+  Config c = default_config();
+  c.cosim.energy_monitor.epm_dv_mps = 0.01;
+  const Vehicle v = Vehicle::from(c.params);
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  const auto r = m.update(sample_at(0, 1100.0, 10.0));
+  ASSERT_TRUE(r);
+  const double e0 = epm_Jpm(v, 10.0, Downwash::Root), e1 = epm_Jpm(v, 10.01, Downwash::Root);
+  EXPECT_EQ(r->out.epm_model_Jpm, e0);
+  EXPECT_EQ(r->out.epm_model_perturbed_Jpm, e1);
+  EXPECT_DOUBLE_EQ(r->out.epm_gradient_Jpm_per_mps, (e1 - e0) / 0.01);
+  EXPECT_NEAR(r->out.epm_model_Jpm, 44.3, 0.05);  // NOTES table
+  EXPECT_LT(r->out.epm_gradient_Jpm_per_mps, 0.0);  // below the optimum EPM falls with speed
+  EXPECT_GT(m.epm_at(15.0).gradient, 0.0);
+  // The forward difference vanishes within dV/2 of the Root optimum (11.93 m/s).
+  EXPECT_LT(m.epm_at(11.90).gradient, 0.0);
+  EXPECT_GT(m.epm_at(11.95).gradient, 0.0);
+}
+
+TEST(EnergyMonitorCore, DownwashMethodIsConfigurable) {
+  Config c = default_config();
+  c.cosim.energy_monitor.downwash = "hover";
+  const Vehicle v = Vehicle::from(c.params);
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  const auto r = m.update(sample_at(0, 1100.0, 10.0));
+  EXPECT_EQ(r->out.downwash, Downwash::Hover);
+  EXPECT_NEAR(r->out.epm_model_Jpm, 56.7, 0.05);
+}
+
+TEST(EnergyMonitorCore, RepeatsAreCachedAndOldSamplesIgnored) {
+  const Config c = default_config();
+  EnergyMonitorCore m(Vehicle::from(c.params), c.cosim.energy_monitor);
+  m.update(sample_at(0, 1000.0, 10.0));
+  const auto first = m.update(sample_at(1, 1000.0, 10.0));
+  ASSERT_TRUE(first && first->fresh);
+  const auto repeat = m.update(sample_at(1, 1000.0, 10.0));
+  ASSERT_TRUE(repeat);
+  EXPECT_FALSE(repeat->fresh);
+  EXPECT_EQ(repeat->out.energy_eq28_J, first->out.energy_eq28_J);  // not integrated twice
+  EXPECT_FALSE(m.update(sample_at(0, 1000.0, 10.0)));
+  // A gap (lost samples) is integrated over its full length.
+  const auto gap = m.update(sample_at(11, 1000.0, 10.0));
+  EXPECT_NEAR(gap->out.energy_eq28_J, 11.0 * first->out.energy_eq28_J, 1e-9 * gap->out.energy_eq28_J);
+}
+
+}  // namespace
+}  // namespace ecoflight
