@@ -104,3 +104,32 @@ cruise_regulator:
   rate_limit_mps2: 2  # [m/s^2] Maximum rate of change of the airspeed command
   integral_limit: 5  # [J/m/(m/s) s] Anti-windup bound on |integral(grad EPM)|
   rate_hz: 20  # [Hz] Command rate in sim time (its period must be a multiple of sim.step_ns)
+optimizer:
+  nodes: 500  # [-] Collocation nodes N (paper: 500)
+  tilt_constraint: euler_box  # [-] euler_box bounds |phi| and |theta| separately (eq. 29); total_tilt bounds acos(cos phi cos theta)
+  max_tilt_rad: 0.3141592653589793  # [rad] Bound of the tilt constraint (paper: pi/10)
+  drag: body  # [-] Drag of eqs. (15)-(17): body C_D1 A_1 (literal), all three sections, or none
+  ground_contact: true  # [-] Ground normal force in the collocated dynamics (needed to start at rest on the ground)
+  ground_contact_height_m: 0.05  # [m] Height over which the ground's support fades out
+  ground_force_smoothing_mps2: 0.2  # [m/s^2] Smoothing of the normal force's max(0, .)
+  initial_guess: hover  # [-] hover: states linear x0->xf, motors at hover speed; linear: motor speeds linear too
+  scaling:
+    enabled: true  # [-] Hand the scaling factors below to Ipopt (user-scaling)
+    position: 0.01  # [1/m] Scale of x, y, z and their defect rows
+    velocity: 0.1  # [s/m] Scale of the velocities and their defect rows
+    angle: 1  # [1/rad] Scale of the Euler angles and their defect rows
+    rate: 1  # [s/rad] Scale of the Euler rates and their defect rows
+    motor_speed: 0.001  # [s/rad] Scale of the motor speeds and their defect rows
+    motor_accel: 0.001  # [s^2/rad] Scale of the motor accelerations
+    objective: 0.001  # [1/J] Scale of the objective (energy)
+  ipopt:
+    tol: 1e-04  # [-] Ipopt tol (paper: 1e-4)
+    max_iter: 5000  # [-] Ipopt max_iter (paper: 5000)
+    linear_solver: "mumps"  # [-] Ipopt linear_solver (Debian's Ipopt has mumps)
+    mumps_mem_percent: 5  # [%] Ipopt mumps_mem_percent (Ipopt's default 1000)
+    mumps_pivot_order: 0  # [-] Ipopt mumps_pivot_order: 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 automatic
+    hessian_approximation: exact  # [-] Exact Hessian of the Lagrangian or L-BFGS
+    mu_strategy: monotone  # [-] Ipopt mu_strategy
+    print_level: 0  # [-] Ipopt print_level (its own console output)
+    print_timing_statistics: false  # [-] Ipopt print_timing_statistics: where the solve time went (kept in the Solution, printed by ecoflight-plan --timing)
+    options: ""  # [-] Any further Ipopt options as "name=value;name=value" (integer, number or string; applied last)

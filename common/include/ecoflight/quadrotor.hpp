@@ -73,7 +73,45 @@ struct DynamicsOptions {
   BodyDrag drag = BodyDrag::Body;
   Eigen::Vector3d wind_mps = Eigen::Vector3d::Zero();  // air velocity in the earth frame; drag acts on
                                                        // the air-relative velocity (0 = the paper)
+  // Ground contact (not in the paper; off by default). See `ground_normal_acceleration` below.
+  bool ground_contact = false;
+  double ground_contact_height_m = 0.05;       // delta: the support fades out over 0 <= z <= delta
+  double ground_force_smoothing_mps2 = 0.2;    // epsilon of the smooth max(0, .) of the normal force
 };
+
+/// Smooth max(0, s): s (1 + tanh(s / eps)) / 2. Exact at s = 0 and, to within s e^(-2|s|/eps),
+/// everywhere else; slightly negative (at least -0.14 eps, at s = -0.65 eps) just below zero.
+/// Unlike (s + sqrt(s^2 + eps^2)) / 2 it has no eps/2 offset at s = 0, which would push a drone
+/// resting where nothing else acts on it (motors off at the landing-incentive destination).
+template <class S>
+S smooth_positive_part(const S& s, double eps) {
+  using std::tanh;
+  return 0.5 * s * (1.0 + tanh(s / eps));
+}
+
+/// Weight of the ground's support at height z: 1 for z <= 0, 0 for z >= delta, and the quintic
+/// smoothstep 1 - (10 s^3 - 15 s^4 + 6 s^5), s = z / delta, in between (C2 at both ends).
+template <class S>
+S ground_support_weight(const S& z, double delta) {
+  if (z <= 0.0) return S(1.0);
+  if (z >= delta) return S(0.0);
+  const S s = z / delta;
+  return 1.0 - s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+}
+
+/// Ground contact: the normal force per unit mass that the ground (the plane z = 0) adds to the
+/// vertical acceleration `net` (everything else of eq. 17 / 34):
+///     a_N = w(z) * smooth_positive_part(-net, eps).
+/// On the ground (z <= 0) the ground cancels a net downward acceleration (exactly, to within
+/// |net| e^(-2|net|/eps)); a net upward acceleration lifts off freely (held back by at most
+/// 0.14 eps, when it is 0.65 eps, and by |net| e^(-2|net|/eps) in general). Above delta it has no effect. It models a rigid,
+/// frictionless support that carries the weight the rotors do not: it does not brake a falling
+/// drone (no impact model), and horizontal forces are not resisted. Smooth (C2) in z and in net
+/// so interior-point solvers can use it.
+template <class S>
+S ground_normal_acceleration(const S& z, const S& net, double delta, double eps) {
+  return ground_support_weight<S>(z, delta) * smooth_positive_part<S>(-net, eps);
+}
 
 /// Landing-incentive factor of eq. (17): 2 / (1 + exp(-k |dp|^2)) - 1 = tanh(k |dp|^2 / 2).
 /// 0 at the destination, -> 1 far from it.
@@ -123,6 +161,9 @@ void quadrotor_rhs(const S* x, const S* u, const QuadrotorModel& m, const Dynami
   xdot[sx::VX] = T_over_m * (cphi * sth * cpsi + sphi * spsi) - kd * ux * abs(ux);
   xdot[sx::VY] = T_over_m * (cphi * sth * spsi - sphi * cpsi) - kd * uy * abs(uy);
   xdot[sx::VZ] = T_over_m * (cphi * cth) - m.gravity_mps2 * g_factor - kd * uz * abs(uz);
+  if (o.ground_contact)
+    xdot[sx::VZ] += ground_normal_acceleration<S>(x[sx::Z], xdot[sx::VZ], o.ground_contact_height_m,
+                                                  o.ground_force_smoothing_mps2);
   // Eqs. (18)-(23)
   xdot[sx::PHI] = p;
   xdot[sx::THETA] = q;

@@ -1,0 +1,139 @@
+// Minimum-energy take-off and landing: paper eq. (29) by trapezoidal collocation, solved with Ipopt.
+//
+// Decision variables, node-major (node k = 0..N-1 at t_k = k tf / (N-1)):
+//     [x_k (16 states, sx:: order), u_k (4 motor accelerations)]
+// Objective: sum over the motors of the time integral of eq. (28), by the trapezoid rule.
+// Constraints:
+//     defects  x_{k+1} - x_k - h/2 (f(x_k, u_k) + f(x_{k+1}, u_{k+1})) = 0     (16 (N-1) rows)
+//     total tilt (option)  cos(phi_k) cos(theta_k) >= cos(max_tilt)           (N rows)
+//     bounds   x_0 = x0, x_{N-1} = xf (entries of xf that are NaN are free), 0 <= w_i <= w_max,
+//              z >= 0, |phi|, |theta| <= max_tilt (euler_box option).
+// Derivatives are exact: hand-derived first and second derivatives of eqs. (12)-(27) (with the
+// optional landing incentive and ground contact), checked against automatic differentiation of
+// the templated `quadrotor_rhs` and by Ipopt's derivative checker in the tests.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ecoflight/motor.hpp"
+#include "ecoflight/optimizer_config.hpp"
+#include "ecoflight/params.hpp"
+#include "ecoflight/quadrotor.hpp"
+
+namespace ecoflight::trajopt {
+
+/// One boundary-value problem.
+struct Problem {
+  QuadState<double> x0 = QuadState<double>::Zero();  // all entries fixed
+  QuadState<double> xf = QuadState<double>::Zero();  // NaN entries are left free
+  double tf_s = 22.0;
+  int nodes = 0;                   // 0: the config's optimizer.nodes
+  bool landing_incentive = false;  // eq. (17) factor (destination = xf's position) or eq. (34)
+  /// Destination of the incentive if not xf's position (NaN = xf's position).
+  Eigen::Vector3d destination_m = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+};
+
+/// The paper's cases (eqs. 30-33), built for a vehicle. `takeoff_x0_motor_speed` defaults to the
+/// paper's printed 912.32 rad/s.
+Problem paper_takeoff(double tf_s = 22.0, double takeoff_x0_motor_speed = 912.32);
+Problem paper_landing(double tf_s = 22.0, bool incentive = true);
+
+/// One row of Ipopt's progress.
+struct Progress {
+  int iteration;
+  double objective;        // unscaled energy [J]
+  double inf_pr;           // primal infeasibility (Ipopt's, scaled problem)
+  double inf_du;           // dual infeasibility
+  double mu;               // barrier parameter
+};
+using ProgressCallback = std::function<void(const Progress&)>;
+
+struct Solution {
+  int status = -100;           // Ipopt::ApplicationReturnStatus
+  std::string status_text;     // e.g. "Solve_Succeeded", "Infeasible_Problem_Detected"
+  bool success = false;        // Solve_Succeeded or Solved_To_Acceptable_Level
+  int iterations = 0;
+  double energy_J = 0.0;       // objective at the returned point (trapezoid of eq. 28, all motors)
+  double solve_time_s = 0.0;   // wall time of Ipopt's OptimizeTNLP call
+  double max_defect = 0.0;     // max |defect| (unscaled) at the returned point
+  std::vector<double> t_s;
+  std::vector<QuadState<double>> x;
+  std::vector<QuadInput<double>> u;
+  // Ipopt's multipliers at the returned point (for warm starts): lambda per constraint row,
+  // z_L and z_U per variable, in the NLP's order.
+  std::vector<double> lambda, z_L, z_U;
+  std::string timing_report;   // Ipopt's timing statistics when print_timing_statistics is on
+
+  /// Power of eq. (28) summed over the motors at node k [W].
+  double power_W(std::size_t k, const MotorPowerModel& pm) const;
+};
+
+/// Warm start: the previous solution, shifted so that its time `time_offset_s` is the new t = 0.
+/// Nodes beyond its end repeat its last node.
+struct WarmStart {
+  const Solution* previous = nullptr;
+  double time_offset_s = 0.0;
+  bool multipliers = true;  // also pass its multipliers (Ipopt warm_start_init_point)
+};
+
+class TrajectoryOptimizer {
+ public:
+  /// Throws ConfigError for an invalid `optimizer.ipopt.options` string.
+  TrajectoryOptimizer(const Vehicle& vehicle, const OptimizerConfig& config);
+
+  /// Solves `problem`. Throws std::invalid_argument if the problem is malformed (tf <= 0, N out
+  /// of range, non-finite x0, x0/xf outside the bounds); an infeasible problem is a Solution with
+  /// success == false and Ipopt's status.
+  Solution solve(const Problem& problem, const WarmStart& warm = {}, const ProgressCallback& progress = {}) const;
+
+  /// Runs Ipopt's derivative checker (second order) at the initial guess and returns the number
+  /// of entries it flags (parsed from its output); `report` receives the checker's output.
+  int check_derivatives(const Problem& problem, std::string* report = nullptr, double perturbation = 1e-7,
+                        double tolerance = 1e-4) const;
+
+  const QuadrotorModel& model() const { return model_; }
+  const MotorPowerModel& power() const { return power_; }
+  const OptimizerConfig& config() const { return config_; }
+  double max_motor_speed() const { return max_speed_; }
+  double hover_speed() const { return hover_speed_; }
+  /// The dynamics options the collocation uses for `problem` (drag, incentive, ground contact).
+  DynamicsOptions dynamics_options(const Problem& problem) const;
+
+ private:
+  QuadrotorModel model_;
+  MotorPowerModel power_;
+  OptimizerConfig config_;
+  double max_speed_;
+  double hover_speed_;
+  double incentive_k_;
+};
+
+/// Writes the trajectory as CSV: header
+/// t_s,x,y,z,vx,vy,vz,phi,theta,psi,phi_dot,theta_dot,psi_dot,w1,w2,w3,w4,a1,a2,a3,a4,power_W
+/// then one row per node, 17 significant digits.
+void write_csv(const std::string& path, const Solution& s, const MotorPowerModel& pm);
+/// Reads a CSV written by write_csv back (states, controls, times) for warm starts.
+Solution read_csv(const std::string& path);
+
+/// Independent check: integrates the solution's controls (linearly interpolated between nodes)
+/// through the plant's CVODE model from x0, and compares.
+struct IndependentCheck {
+  double energy_J = 0.0;              // eq. (28) integrated along the CVODE trajectory
+  double energy_rel_error = 0.0;      // |energy_J - collocated| / collocated
+  double max_position_error_m = 0.0;  // max over nodes of |p_cvode - p_colloc|
+  double max_velocity_error_mps = 0.0;
+  double max_angle_error_rad = 0.0;
+  double max_motor_speed_error_radps = 0.0;
+  double final_position_error_m = 0.0;
+};
+IndependentCheck check_by_integration(const Solution& s, const QuadrotorModel& model, const MotorPowerModel& pm,
+                                      const DynamicsOptions& options);
+
+/// First time the position is within `radius_m` of `destination` (linear interpolation between
+/// nodes), or NaN if never.
+double arrival_time_s(const Solution& s, const Eigen::Vector3d& destination, double radius_m = 0.5);
+
+}  // namespace ecoflight::trajopt

@@ -1,0 +1,198 @@
+// ecoflight-plan: minimum-energy take-off / landing / custom trajectory (paper eq. 29), offline.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+#include "ecoflight/config.hpp"
+#include "ecoflight/exit_codes.hpp"
+#include "ecoflight/trajopt/trajectory_optimizer.hpp"
+
+namespace {
+
+using namespace ecoflight;
+
+/// "a,b,c,..." with 16 entries; "nan" or "free" leaves an entry free (xf only).
+bool parse_state(const std::string& text, QuadState<double>& x, std::string& err) {
+  std::stringstream ss(text);
+  std::string cell;
+  int i = 0;
+  while (std::getline(ss, cell, ',')) {
+    if (i >= sx::kSize) {
+      err = "more than 16 values";
+      return false;
+    }
+    if (cell == "free" || cell == "nan") {
+      x[i++] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    try {
+      std::size_t used = 0;
+      x[i] = std::stod(cell, &used);
+      if (used != cell.size()) throw std::invalid_argument(cell);
+    } catch (const std::exception&) {
+      err = "not a number: '" + cell + "'";
+      return false;
+    }
+    ++i;
+  }
+  if (i != sx::kSize) {
+    err = "expected 16 comma-separated values, got " + std::to_string(i);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ecoflight::trajopt;
+  CLI::App app{"Plan a minimum-energy take-off, landing or custom trajectory (paper eq. 29, Ipopt)."};
+  app.set_version_flag("--version", std::string("ecoflight-plan ") + ECOFLIGHT_VERSION);
+  std::string mode = "landing", config_file, x0_text, xf_text, out_csv, warm_csv;
+  double tf = 22.0, mass = 0.0, takeoff_w0 = 912.32, warm_offset = 0.0, resolve_from = -1.0;
+  int nodes = 0, print_level = -1;
+  bool quiet = false, timing = false, check = false;
+  std::string incentive = "default", tilt, ipopt_opts, guess;
+  app.add_option("mode", mode, "takeoff (eqs. 30-31), landing (eqs. 32-33) or custom (--x0/--xf)")
+      ->check(CLI::IsMember({"takeoff", "landing", "custom"}));
+  app.add_option("-c,--config", config_file, "ecoflight YAML config file (optimizer.* and vehicle keys)");
+  app.add_option("--tf", tf, "Horizon tf [s]");
+  app.add_option("-N,--nodes", nodes, "Collocation nodes (default: optimizer.nodes)");
+  app.add_option("--incentive", incentive, "Landing incentive of eq. (17): on, off or default (on for landing)")
+      ->check(CLI::IsMember({"on", "off", "default"}));
+  app.add_option("--mass", mass, "Total mass [kg]; sets the body mass m1 = mass - m2 - m3 (0 = config)");
+  app.add_option("--takeoff-motor-speed", takeoff_w0, "Take-off x0 motor speed [rad/s] (paper: 912.32)");
+  app.add_option("--x0", x0_text, "custom: 16 comma-separated initial states");
+  app.add_option("--xf", xf_text, "custom: 16 comma-separated final states ('free' leaves one free)");
+  app.add_option("--tilt", tilt, "euler_box or total_tilt (default: optimizer.tilt_constraint)")
+      ->check(CLI::IsMember({"euler_box", "total_tilt"}));
+  app.add_option("--initial-guess", guess, "hover or linear (default: optimizer.initial_guess)")
+      ->check(CLI::IsMember({"hover", "linear"}));
+  app.add_option("--ipopt", ipopt_opts, "Extra Ipopt options 'name=value;name=value' (appended to the config's)");
+  app.add_option("--print-level", print_level, "Ipopt print_level (default: optimizer.ipopt.print_level)");
+  app.add_option("-o,--output", out_csv, "Write the trajectory CSV here (after a failed solve: Ipopt's last iterate)");
+  app.add_option("--warm-start", warm_csv, "Warm start from a trajectory CSV written by this tool");
+  app.add_option("--warm-offset", warm_offset, "Time of the warm-start CSV that becomes t = 0 [s]");
+  app.add_option("--resolve-from", resolve_from,
+                 "After solving, re-solve from the state this many seconds along the solution (to the same xf, "
+                 "remaining horizon), warm-started from it with its multipliers, and report both");
+  app.add_flag("-q,--quiet", quiet, "No per-iteration progress");
+  app.add_flag("--timing", timing, "Print Ipopt's timing statistics");
+  app.add_flag("--check", check, "Integrate the controls through CVODE and report the differences");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? exit_code::kOk : exit_code::kUsage;
+  }
+
+  Config cfg;
+  try {
+    cfg = config_file.empty() ? default_config() : load_config_file(config_file);
+    if (mass > 0.0) {
+      auto& d = cfg.params.drone;
+      d.body.mass_kg = mass - d.battery.mass_kg - d.payload.mass_kg;
+      if (!(d.body.mass_kg > 0.0)) throw ConfigError("drone.body.mass_kg", "--mass leaves no positive body mass");
+    }
+    if (!tilt.empty()) cfg.optimizer.tilt_constraint = tilt;
+    if (!guess.empty()) cfg.optimizer.initial_guess = guess;
+    if (print_level >= 0) cfg.optimizer.ipopt.print_level = print_level;
+    if (timing) {
+      cfg.optimizer.ipopt.print_timing_statistics = true;
+    }
+    if (!ipopt_opts.empty()) cfg.optimizer.ipopt.options += ";" + ipopt_opts;
+    validate(cfg);
+  } catch (const ConfigError& e) {
+    std::cerr << "ecoflight-plan: " << e.what() << "\n";
+    return exit_code::kConfig;
+  }
+
+  Problem problem;
+  if (mode == "takeoff") problem = paper_takeoff(tf, takeoff_w0);
+  if (mode == "landing") problem = paper_landing(tf, true);
+  if (mode == "custom") {
+    std::string err;
+    if (x0_text.empty() || xf_text.empty()) {
+      std::cerr << "ecoflight-plan: custom needs --x0 and --xf\n";
+      return exit_code::kUsage;
+    }
+    if (!parse_state(x0_text, problem.x0, err) || !parse_state(xf_text, problem.xf, err)) {
+      std::cerr << "ecoflight-plan: " << err << "\n";
+      return exit_code::kUsage;
+    }
+    problem.landing_incentive = false;
+  }
+  problem.tf_s = tf;
+  problem.nodes = nodes;
+  if (incentive == "on") problem.landing_incentive = true;
+  if (incentive == "off") problem.landing_incentive = false;
+
+  try {
+    const Vehicle vehicle = Vehicle::from(cfg.params);
+    const TrajectoryOptimizer opt(vehicle, cfg.optimizer);
+    Solution warm_sol;
+    WarmStart warm;
+    if (!warm_csv.empty()) {
+      warm_sol = read_csv(warm_csv);
+      warm.previous = &warm_sol;
+      warm.time_offset_s = warm_offset;
+      warm.multipliers = false;  // a CSV carries no multipliers
+    }
+    std::printf("# %s: tf = %g s, N = %d, incentive %s, mass %.4f kg (hover %.2f rad/s), tilt %s, guess %s%s\n",
+                mode.c_str(), tf, nodes > 0 ? nodes : cfg.optimizer.nodes, problem.landing_incentive ? "on" : "off",
+                vehicle.d.mass_kg, vehicle.d.hover_speed_radps, cfg.optimizer.tilt_constraint.c_str(),
+                cfg.optimizer.initial_guess.c_str(), warm_csv.empty() ? "" : " (warm start from CSV)");
+    ProgressCallback progress;
+    if (!quiet) {
+      std::printf("%5s %16s %10s %10s %9s\n", "iter", "objective_J", "inf_pr", "inf_du", "lg(mu)");
+      progress = [](const Progress& p) {
+        std::printf("%5d %16.6f %10.3e %10.3e %9.2f\n", p.iteration, p.objective, p.inf_pr, p.inf_du,
+                    p.mu > 0 ? std::log10(p.mu) : -99.0);
+        std::fflush(stdout);
+      };
+    }
+    const Solution s = opt.solve(problem, warm, progress);
+    std::printf("status: %s\niterations: %d\nenergy_J: %.6f\nsolve_time_s: %.3f\nmax_defect: %.3e\n",
+                s.status_text.c_str(), s.iterations, s.energy_J, s.solve_time_s, s.max_defect);
+    if (mode == "landing" || problem.landing_incentive) {
+      const Eigen::Vector3d dest(problem.xf[sx::X], problem.xf[sx::Y], problem.xf[sx::Z]);
+      std::printf("arrival_time_s (within 0.5 m): %.3f\n", arrival_time_s(s, dest, 0.5));
+    }
+    if (check && s.success) {
+      const auto c = check_by_integration(s, opt.model(), opt.power(), opt.dynamics_options(problem));
+      std::printf("check: cvode_energy_J %.6f (rel. diff %.3e), max position error %.4f m, final %.4f m, "
+                  "max velocity error %.4f m/s, max angle error %.4f rad, max motor speed error %.4f rad/s\n",
+                  c.energy_J, c.energy_rel_error, c.max_position_error_m, c.final_position_error_m,
+                  c.max_velocity_error_mps, c.max_angle_error_rad, c.max_motor_speed_error_radps);
+    }
+    if (!s.timing_report.empty()) std::printf("%s\n", s.timing_report.c_str());
+    if (resolve_from > 0.0 && s.success) {
+      std::size_t k = 0;
+      while (k + 1 < s.t_s.size() && s.t_s[k] < resolve_from - 1e-9) ++k;
+      Problem again = problem;
+      again.x0 = s.x[k];
+      again.tf_s = problem.tf_s - s.t_s[k];
+      const Solution w = opt.solve(again, WarmStart{&s, s.t_s[k], true}, {});
+      std::printf("warm re-solve from t = %.4f s: status: %s iterations: %d energy_J: %.6f solve_time_s: %.3f\n",
+                  s.t_s[k], w.status_text.c_str(), w.iterations, w.energy_J, w.solve_time_s);
+      if (!w.timing_report.empty()) std::printf("%s\n", w.timing_report.c_str());
+    }
+    if (!out_csv.empty() && !s.t_s.empty()) {
+      write_csv(out_csv, s, opt.power());
+      std::printf("wrote %s\n", out_csv.c_str());
+    }
+    return s.success ? exit_code::kOk : exit_code::kFailure;
+  } catch (const ConfigError& e) {
+    std::cerr << "ecoflight-plan: " << e.what() << "\n";
+    return exit_code::kConfig;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "ecoflight-plan: " << e.what() << "\n";
+    return exit_code::kUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "ecoflight-plan: " << e.what() << "\n";
+    return exit_code::kFailure;
+  }
+}

@@ -1,0 +1,398 @@
+#include "ecoflight/trajopt/trajectory_optimizer.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpRegOptions.hpp>
+#include <IpSolveStatistics.hpp>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+#include "collocation_nlp.hpp"
+#include "ecoflight/config.hpp"
+#include "ecoflight/integrator.hpp"
+
+namespace ecoflight::trajopt {
+
+namespace {
+
+struct OptionPair {
+  std::string name, value;
+};
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+/// Parses "name=value;name=value" (empty entries ignored). Throws ConfigError on bad syntax.
+std::vector<OptionPair> parse_options(const std::string& text) {
+  std::vector<OptionPair> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ';')) {
+    item = trim(item);
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || trim(item.substr(0, eq)).empty() || trim(item.substr(eq + 1)).empty())
+      throw ConfigError("optimizer.ipopt.options", "expected name=value, got '" + item + "'");
+    out.push_back({trim(item.substr(0, eq)), trim(item.substr(eq + 1))});
+  }
+  return out;
+}
+
+bool parse_long(const std::string& s, long& v) {
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtol(s.c_str(), &end, 10);
+  return errno == 0 && end && *end == '\0' && end != s.c_str();
+}
+bool parse_double(const std::string& s, double& v) {
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtod(s.c_str(), &end);
+  return errno == 0 && end && *end == '\0' && end != s.c_str();
+}
+
+/// Sets one option with the type Ipopt registered for it. Returns false if the option is unknown,
+/// the value does not parse as that type, or Ipopt rejects it (out of range, not a valid choice).
+bool set_option(Ipopt::IpoptApplication& app, const std::string& name, const std::string& value) {
+  const Ipopt::SmartPtr<const Ipopt::RegisteredOption> reg = app.RegOptions()->GetOption(name);
+  if (!Ipopt::IsValid(reg)) return false;
+  auto& o = *app.Options();
+  long iv = 0;
+  double dv = 0.0;
+  switch (reg->Type()) {
+    case Ipopt::OT_Integer:
+      return parse_long(value, iv) && o.SetIntegerValue(name, static_cast<Ipopt::Index>(iv));
+    case Ipopt::OT_Number:
+      return parse_double(value, dv) && o.SetNumericValue(name, dv);
+    case Ipopt::OT_String:
+      return o.SetStringValue(name, value);
+    default:
+      return false;
+  }
+}
+
+std::string status_name(Ipopt::ApplicationReturnStatus s) {
+  using namespace Ipopt;
+  switch (s) {
+    case Solve_Succeeded: return "Solve_Succeeded";
+    case Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Diverging_Iterates: return "Diverging_Iterates";
+    case User_Requested_Stop: return "User_Requested_Stop";
+    case Feasible_Point_Found: return "Feasible_Point_Found";
+    case Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Restoration_Failed: return "Restoration_Failed";
+    case Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Invalid_Option: return "Invalid_Option";
+    case Invalid_Number_Detected: return "Invalid_Number_Detected";
+    case Unrecoverable_Exception: return "Unrecoverable_Exception";
+    case NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
+    case Insufficient_Memory: return "Insufficient_Memory";
+    case Internal_Error: return "Internal_Error";
+  }
+  return "Unknown_Status";
+}
+
+std::filesystem::path temp_file(const char* tag) {
+  static std::atomic<int> counter{0};
+  return std::filesystem::temp_directory_path() /
+         ("ecoflight_ipopt_" + std::string(tag) + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt");
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+BodyDrag drag_of(const std::string& s) {
+  if (s == "all_sections") return BodyDrag::AllSections;
+  if (s == "none") return BodyDrag::None;
+  return BodyDrag::Body;
+}
+
+/// `warm`: the starting point is a previous solution with its multipliers. Ipopt's defaults
+/// would push it 1e-2 into the interior and restart the barrier at mu = 0.1, undoing the warm
+/// start, so keep it where it is and start with a small barrier parameter (the config's
+/// optimizer.ipopt.options still override these).
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_app(const OptimizerConfig& c, bool warm = false) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  auto o = app->Options();
+  o->SetStringValue("sb", "yes");  // no banner
+  o->SetIntegerValue("print_level", c.ipopt.print_level);
+  o->SetNumericValue("tol", c.ipopt.tol);
+  o->SetIntegerValue("max_iter", c.ipopt.max_iter);
+  o->SetStringValue("linear_solver", c.ipopt.linear_solver);
+  o->SetIntegerValue("mumps_mem_percent", c.ipopt.mumps_mem_percent);
+  o->SetIntegerValue("mumps_pivot_order", c.ipopt.mumps_pivot_order);
+  o->SetStringValue("hessian_approximation", c.ipopt.hessian_approximation);
+  o->SetStringValue("mu_strategy", c.ipopt.mu_strategy);
+  if (c.scaling.enabled) o->SetStringValue("nlp_scaling_method", "user-scaling");
+  if (c.ipopt.print_timing_statistics) o->SetStringValue("print_timing_statistics", "yes");
+  if (warm) {
+    o->SetStringValue("warm_start_init_point", "yes");
+    for (const char* name : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+                             "warm_start_slack_bound_frac", "warm_start_mult_bound_push"})
+      o->SetNumericValue(name, 1e-9);
+    o->SetNumericValue("mu_init", 1e-6);
+  }
+  for (const auto& [name, value] : parse_options(c.ipopt.options))
+    if (!set_option(*app, name, value))
+      throw ConfigError("optimizer.ipopt.options", "Ipopt rejected option '" + name + "=" + value + "'");
+  return app;
+}
+
+}  // namespace
+
+double Solution::power_W(std::size_t k, const MotorPowerModel& pm) const {
+  double p = 0.0;
+  for (int i = 0; i < 4; ++i) p += pm.power_W(x[k][sx::W1 + i], u[k][i]);
+  return p;
+}
+
+Problem paper_takeoff(double tf_s, double takeoff_x0_motor_speed) {
+  Problem p;
+  p.x0.setZero();
+  for (int i = 0; i < 4; ++i) p.x0[sx::W1 + i] = takeoff_x0_motor_speed;
+  p.xf.setZero();
+  p.xf[sx::X] = 200.0, p.xf[sx::Z] = 200.0, p.xf[sx::VX] = 11.0, p.xf[sx::THETA] = 0.3;
+  for (int i = 0; i < 4; ++i) p.xf[sx::W1 + i] = 1172.3;
+  p.tf_s = tf_s;
+  p.landing_incentive = false;
+  return p;
+}
+
+Problem paper_landing(double tf_s, bool incentive) {
+  Problem p;
+  p.x0.setZero();
+  p.x0[sx::X] = 5870.21, p.x0[sx::Z] = 200.0, p.x0[sx::VX] = 11.0, p.x0[sx::THETA] = 0.3;
+  for (int i = 0; i < 4; ++i) p.x0[sx::W1 + i] = 1172.3;
+  p.xf.setZero();
+  p.xf[sx::X] = 6070.21;
+  p.tf_s = tf_s;
+  p.landing_incentive = incentive;
+  return p;
+}
+
+TrajectoryOptimizer::TrajectoryOptimizer(const Vehicle& vehicle, const OptimizerConfig& config)
+    : model_(QuadrotorModel::from(vehicle)),
+      power_(MotorPowerModel::from(vehicle)),
+      config_(config),
+      max_speed_(vehicle.p.motor.max_speed_radps),
+      hover_speed_(vehicle.d.hover_speed_radps),
+      incentive_k_(vehicle.p.landing.incentive_decay_rate_pm2) {
+  make_app(config_);  // validates optimizer.ipopt.options now rather than at the first solve
+}
+
+DynamicsOptions TrajectoryOptimizer::dynamics_options(const Problem& p) const {
+  DynamicsOptions o;
+  o.drag = drag_of(config_.drag);
+  o.ground_contact = config_.ground_contact;
+  o.ground_contact_height_m = config_.ground_contact_height_m;
+  o.ground_force_smoothing_mps2 = config_.ground_force_smoothing_mps2;
+  o.landing_incentive = p.landing_incentive;
+  o.incentive_decay_rate_pm2 = incentive_k_;
+  o.destination_m = p.destination_m.allFinite() ? p.destination_m : Eigen::Vector3d(p.xf[sx::X], p.xf[sx::Y], p.xf[sx::Z]);
+  return o;
+}
+
+namespace {
+
+void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& c) {
+  auto bad = [](const std::string& what) { throw std::invalid_argument("trajectory problem: " + what); };
+  if (!std::isfinite(p.tf_s) || p.tf_s <= 0.0) bad("tf must be finite and > 0");
+  if (N < 3 || N > 20000) bad("nodes must be in [3, 20000], got " + std::to_string(N));
+  const bool box = c.tilt_constraint != "total_tilt";
+  auto check = [&](const QuadState<double>& x, const char* name, bool allow_nan) {
+    for (int i = 0; i < sx::kSize; ++i) {
+      if (std::isnan(x[i]) && allow_nan) continue;
+      if (!std::isfinite(x[i])) bad(std::string(name) + "[" + std::to_string(i) + "] is not finite");
+    }
+    auto fixed = [&](int i) { return !std::isnan(x[i]); };
+    if (fixed(sx::Z) && x[sx::Z] < 0.0) bad(std::string(name) + ": z < 0");
+    for (int i = 0; i < 4; ++i)
+      if (fixed(sx::W1 + i) && (x[sx::W1 + i] < 0.0 || x[sx::W1 + i] > max_speed))
+        bad(std::string(name) + ": motor speed outside [0, omega_max]");
+    const double tol = 1e-12;
+    if (box) {
+      for (int i : {sx::PHI, sx::THETA})
+        if (fixed(i) && std::abs(x[i]) > c.max_tilt_rad + tol) bad(std::string(name) + ": |phi| or |theta| > max_tilt");
+    } else if (fixed(sx::PHI) && fixed(sx::THETA) &&
+               std::cos(x[sx::PHI]) * std::cos(x[sx::THETA]) < std::cos(c.max_tilt_rad) - tol) {
+      bad(std::string(name) + ": total tilt > max_tilt");
+    }
+  };
+  check(p.x0, "x0", false);
+  check(p.xf, "xf", true);
+  if (p.landing_incentive && !p.destination_m.allFinite() &&
+      (std::isnan(p.xf[sx::X]) || std::isnan(p.xf[sx::Y]) || std::isnan(p.xf[sx::Z])))
+    bad("the landing incentive needs a fixed final position");
+}
+
+}  // namespace
+
+Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const {
+  const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
+  validate(problem, N, max_speed_, config_);
+  NlpSetup s{model_, power_, dynamics_options(problem), config_, problem, N, max_speed_, hover_speed_, &warm, &progress};
+  Ipopt::SmartPtr<CollocationNlp> nlp = new CollocationNlp(s);
+  const bool warm_mult = warm.previous && warm.multipliers && !warm.previous->lambda.empty();
+  auto app = make_app(config_, warm_mult);
+  std::filesystem::path timing_file;
+  if (config_.ipopt.print_timing_statistics) {
+    timing_file = temp_file("timing");
+    app->Options()->SetStringValue("output_file", timing_file.string());
+    app->Options()->SetIntegerValue("file_print_level", 3);
+  }
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt initialisation failed");
+  const auto t0 = std::chrono::steady_clock::now();
+  const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  const auto t1 = std::chrono::steady_clock::now();
+  Solution r = nlp->result;
+  r.status = static_cast<int>(st);
+  r.status_text = status_name(st);
+  r.success = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
+  r.solve_time_s = std::chrono::duration<double>(t1 - t0).count();
+  if (Ipopt::IsValid(app->Statistics())) r.iterations = app->Statistics()->IterationCount();
+  if (!timing_file.empty()) {
+    app = nullptr;  // closes the journal file
+    const std::string text = slurp(timing_file);
+    const auto pos = text.find("Timing Statistics");
+    r.timing_report = pos == std::string::npos ? text : text.substr(pos);
+    std::filesystem::remove(timing_file);
+  }
+  return r;
+}
+
+int TrajectoryOptimizer::check_derivatives(const Problem& problem, std::string* report, double perturbation,
+                                           double tolerance) const {
+  const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
+  validate(problem, N, max_speed_, config_);
+  const WarmStart warm{};
+  const ProgressCallback progress{};
+  NlpSetup s{model_, power_, dynamics_options(problem), config_, problem, N, max_speed_, hover_speed_, &warm, &progress};
+  Ipopt::SmartPtr<CollocationNlp> nlp = new CollocationNlp(s);
+  auto app = make_app(config_);
+  const auto file = temp_file("derivcheck");
+  auto o = app->Options();
+  o->SetStringValue("derivative_test", "second-order");
+  o->SetNumericValue("derivative_test_perturbation", perturbation);
+  o->SetNumericValue("derivative_test_tol", tolerance);
+  o->SetIntegerValue("max_iter", 0);
+  o->SetIntegerValue("print_level", 0);
+  o->SetStringValue("output_file", file.string());
+  o->SetIntegerValue("file_print_level", 5);
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt initialisation failed");
+  app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  app = nullptr;
+  const std::string text = slurp(file);
+  std::filesystem::remove(file);
+  if (report) *report = text;
+  if (text.find("No errors detected by derivative checker") != std::string::npos) return 0;
+  std::smatch m;
+  if (std::regex_search(text, m, std::regex("Derivative checker detected ([0-9]+) error"))) return std::stoi(m[1]);
+  return -1;  // the checker did not run or its output was not recognised
+}
+
+void write_csv(const std::string& path, const Solution& s, const MotorPowerModel& pm) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path);
+  std::fputs("t_s,x,y,z,vx,vy,vz,phi,theta,psi,phi_dot,theta_dot,psi_dot,w1,w2,w3,w4,a1,a2,a3,a4,power_W\n", f);
+  for (std::size_t k = 0; k < s.t_s.size(); ++k) {
+    std::fprintf(f, "%.17g", s.t_s[k]);
+    for (int i = 0; i < sx::kSize; ++i) std::fprintf(f, ",%.17g", s.x[k][i]);
+    for (int i = 0; i < 4; ++i) std::fprintf(f, ",%.17g", s.u[k][i]);
+    std::fprintf(f, ",%.17g\n", s.power_W(k, pm));
+  }
+  if (std::fclose(f) != 0) throw std::runtime_error("error writing " + path);
+}
+
+Solution read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("t_s,x,y,z", 0) != 0) throw std::runtime_error(path + ": not a trajectory CSV");
+  Solution s;
+  while (std::getline(in, line)) {
+    if (trim(line).empty()) continue;
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<double> v;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    if (v.size() != 22) throw std::runtime_error(path + ": expected 22 columns");
+    s.t_s.push_back(v[0]);
+    QuadState<double> x;
+    QuadInput<double> u;
+    for (int i = 0; i < sx::kSize; ++i) x[i] = v[static_cast<std::size_t>(1 + i)];
+    for (int i = 0; i < 4; ++i) u[i] = v[static_cast<std::size_t>(17 + i)];
+    s.x.push_back(x);
+    s.u.push_back(u);
+  }
+  s.success = !s.t_s.empty();
+  return s;
+}
+
+IndependentCheck check_by_integration(const Solution& s, const QuadrotorModel& model, const MotorPowerModel& pm,
+                                      const DynamicsOptions& options) {
+  IndependentCheck c;
+  if (s.t_s.size() < 2) return c;
+  IntegratorTolerances tol;
+  tol.relative = 1e-9;
+  tol.absolute = 1e-9;
+  QuadrotorIntegrator integ(model, pm, options, tol);
+  integ.reset(s.t_s.front(), s.x.front(), 0.0);
+  for (std::size_t k = 0; k + 1 < s.t_s.size(); ++k) {
+    const double ta = s.t_s[k], tb = s.t_s[k + 1];
+    const QuadInput<double> ua = s.u[k], ub = s.u[k + 1];
+    integ.advance_with(tb, [=](double t) {
+      const double a = std::clamp((t - ta) / (tb - ta), 0.0, 1.0);
+      return QuadInput<double>((1.0 - a) * ua + a * ub);
+    });
+    const QuadState<double>& xi = integ.state();
+    const QuadState<double>& xc = s.x[k + 1];
+    c.max_position_error_m = std::max(c.max_position_error_m, (xi.segment<3>(sx::X) - xc.segment<3>(sx::X)).norm());
+    c.max_velocity_error_mps = std::max(c.max_velocity_error_mps, (xi.segment<3>(sx::VX) - xc.segment<3>(sx::VX)).norm());
+    c.max_angle_error_rad =
+        std::max(c.max_angle_error_rad, (xi.segment<3>(sx::PHI) - xc.segment<3>(sx::PHI)).cwiseAbs().maxCoeff());
+    c.max_motor_speed_error_radps =
+        std::max(c.max_motor_speed_error_radps, (xi.segment<4>(sx::W1) - xc.segment<4>(sx::W1)).cwiseAbs().maxCoeff());
+  }
+  c.final_position_error_m = (integ.state().segment<3>(sx::X) - s.x.back().segment<3>(sx::X)).norm();
+  c.energy_J = integ.energy_J();
+  c.energy_rel_error = std::abs(c.energy_J - s.energy_J) / std::max(std::abs(s.energy_J), 1e-12);
+  return c;
+}
+
+double arrival_time_s(const Solution& s, const Eigen::Vector3d& destination, double radius_m) {
+  for (std::size_t k = 0; k < s.t_s.size(); ++k) {
+    const double d = (s.x[k].segment<3>(sx::X) - destination).norm();
+    if (d <= radius_m) {
+      if (k == 0) return s.t_s[0];
+      const double dp = (s.x[k - 1].segment<3>(sx::X) - destination).norm();
+      const double a = (dp - radius_m) / (dp - d);
+      return s.t_s[k - 1] + a * (s.t_s[k] - s.t_s[k - 1]);
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace ecoflight::trajopt

@@ -1,0 +1,71 @@
+// ecoflight-plan end to end: a small custom problem, its summary, CSV and exit codes.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string out;
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(ECOFLIGHT_PLAN_EXE) + " " + args + " 2>&1";
+  CliRun r{-1, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) r.out += buf;
+  const int st = pclose(p);
+  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+TEST(PlanCli, CustomHopPrintsProgressSummaryAndWritesCsv) {
+  const auto csv = (std::filesystem::temp_directory_path() / "ecoflight_plan_cli_test.csv").string();
+  const std::string hover = "1145.0746";
+  const std::string x0 = "0,0,10,0,0,0,0,0,0,0,0,0," + hover + "," + hover + "," + hover + "," + hover;
+  const std::string xf = "5,0,10,0,0,0,free,free,free,free,free,free,free,free,free,free";
+  const CliRun r = run("custom --x0 " + x0 + " --xf " + xf + " --tf 5 -N 30 -o " + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("iter"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("status: Solve_Succeeded"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("iterations: "), std::string::npos);
+  EXPECT_NE(r.out.find("energy_J: "), std::string::npos);
+  EXPECT_NE(r.out.find("solve_time_s: "), std::string::npos);
+  std::ifstream in(csv);
+  std::string header, row;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t_s,x,y,z,vx,vy,vz,phi,theta,psi,phi_dot,theta_dot,psi_dot,w1,w2,w3,w4,a1,a2,a3,a4,power_W");
+  int rows = 0;
+  std::string last;
+  while (std::getline(in, row)) ++rows, last = row;
+  EXPECT_EQ(rows, 30);
+  // 17 significant digits: the final x (5 exactly) prints as "5", a generic value has 17 digits.
+  std::stringstream ss(last);
+  std::string t, x;
+  std::getline(ss, t, ','), std::getline(ss, x, ',');
+  EXPECT_EQ(t, "5");
+  EXPECT_EQ(x, "5");
+  std::filesystem::remove(csv);
+}
+
+TEST(PlanCli, BadInputsGiveUsageOrConfigErrors) {
+  EXPECT_EQ(run("custom --x0 1,2,3 --xf 1,2,3").exit_code, 2);
+  EXPECT_EQ(run("landing --tf -1").exit_code, 2);
+  EXPECT_EQ(run("landing --ipopt no_such_option=1").exit_code, 3);
+  EXPECT_EQ(run("landing --config /nonexistent.yaml").exit_code, 3);
+}
+
+TEST(PlanCli, InfeasibleTakeoffExitsWithFailureAndStatus) {
+  const CliRun r = run("takeoff --tf 22 -N 60 -q");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("status: Infeasible_Problem_Detected"), std::string::npos) << r.out;
+}
+
+}  // namespace
