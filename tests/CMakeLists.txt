@@ -17,7 +17,9 @@ if(ECOFLIGHT_BUILD_BENCHMARKS)
   target_link_libraries(ecoflight_bench_epm PRIVATE ecoflight::physics benchmark::benchmark ecoflight_warnings)
 endif()
 
-# Per-area suites (co-simulation, optimizer), each in its own folder.
+# Per-area suites (co-simulation, optimizer), each in its own folder; tests/support holds helpers
+# they share (child processes for the multi-process tests).
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)
 foreach(dir cosim optimizer)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

@@ -13,3 +13,28 @@ target_compile_definitions(ecoflight_optimizer_tests PRIVATE ECOFLIGHT_SOURCE_DI
                            ECOFLIGHT_PLAN_EXE="$<TARGET_FILE:ecoflight-plan>")
 add_dependencies(ecoflight_optimizer_tests ecoflight-plan)
 gtest_discover_tests(ecoflight_optimizer_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS optimizer)
+
+# The on-demand service (issue 4, "The service"): core and queue unit tests, then the real
+# ecoflight-trajectory-optimizer and ecoflight-plan-client over DDS.
+add_executable(ecoflight_trajopt_service_tests test_trajectory_service.cpp)
+target_link_libraries(ecoflight_trajopt_service_tests PRIVATE ecoflight_trajopt_service GTest::gtest_main ecoflight_warnings)
+gtest_discover_tests(ecoflight_trajopt_service_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS optimizer)
+
+if(TARGET ecoflight-trajectory-optimizer)
+  add_executable(ecoflight_trajopt_service_mp_tests test_service_multiprocess.cpp)
+  target_link_libraries(ecoflight_trajopt_service_mp_tests PRIVATE ecoflight_trajopt_core ecoflight::dds GTest::gtest
+                        ecoflight_warnings)
+  add_dependencies(ecoflight_trajopt_service_mp_tests ecoflight-trajectory-optimizer ecoflight-plan-client)
+  target_compile_definitions(ecoflight_trajopt_service_mp_tests PRIVATE
+    ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE="$<TARGET_FILE:ecoflight-trajectory-optimizer>"
+    ECOFLIGHT_PLAN_CLIENT_EXE="$<TARGET_FILE:ecoflight-plan-client>"
+    ECOFLIGHT_OPT_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/runs"
+    ECOFLIGHT_UDP_PROFILE="${PROJECT_SOURCE_DIR}/tests/cosim/udp_unicast_profile.xml")
+  # One ctest per case (each its own process: the UDP case needs a fresh Fast DDS profile), serialised
+  # with the other CPU-heavy runs by RESOURCE_LOCK cosim_cpu. The program fails if its filter selects no test.
+  foreach(case MalformedLandingTakeoffInfeasible ClientTimesOutWithoutService LargeReplySharedMemory LargeReplyUdpFragmented)
+    add_test(NAME optimizer_service.${case} COMMAND ecoflight_trajopt_service_mp_tests --gtest_filter=TrajectoryServiceMp.${case})
+    set_tests_properties(optimizer_service.${case} PROPERTIES TIMEOUT 120 LABELS "optimizer;multiprocess" RESOURCE_LOCK cosim_cpu
+                         SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  endforeach()
+endif()

@@ -1,4 +1,4 @@
-// Process exit codes shared by every ecoflight executable (documented in docs/deployment.md).
+// Process exit codes shared by every ecoflight executable (documented in docs/cosimulation.md).
 #pragma once
 
 namespace ecoflight::exit_code {
@@ -10,4 +10,8 @@ inline constexpr int kConfig = 3;       // config file missing, unreadable or in
 inline constexpr int kDds = 10;              // DDS participant/topic/reader/writer could not be created
 inline constexpr int kLockstepTimeout = 11;  // lockstep: a participant did not deliver its step in time
 inline constexpr int kSimulation = 12;       // plant integration failed (CVODE error, non-finite state)
+// Trajectory-optimizer client (ecoflight-plan-client).
+inline constexpr int kTrajectoryTimeout = 20;  // no service matched, or no reply, within --timeout
+inline constexpr int kTrajectoryInvalid = 21;  // the service rejected the request (reason printed)
+inline constexpr int kTrajectoryFailed = 22;   // solved without success: infeasible, iteration limit, solver error
 }  // namespace ecoflight::exit_code

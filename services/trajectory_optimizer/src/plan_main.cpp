@@ -10,45 +10,10 @@
 #include "ecoflight/config.hpp"
 #include "ecoflight/exit_codes.hpp"
 #include "ecoflight/trajopt/trajectory_optimizer.hpp"
-
-namespace {
-
-using namespace ecoflight;
-
-/// "a,b,c,..." with 16 entries; "nan" or "free" leaves an entry free (xf only).
-bool parse_state(const std::string& text, QuadState<double>& x, std::string& err) {
-  std::stringstream ss(text);
-  std::string cell;
-  int i = 0;
-  while (std::getline(ss, cell, ',')) {
-    if (i >= sx::kSize) {
-      err = "more than 16 values";
-      return false;
-    }
-    if (cell == "free" || cell == "nan") {
-      x[i++] = std::numeric_limits<double>::quiet_NaN();
-      continue;
-    }
-    try {
-      std::size_t used = 0;
-      x[i] = std::stod(cell, &used);
-      if (used != cell.size()) throw std::invalid_argument(cell);
-    } catch (const std::exception&) {
-      err = "not a number: '" + cell + "'";
-      return false;
-    }
-    ++i;
-  }
-  if (i != sx::kSize) {
-    err = "expected 16 comma-separated values, got " + std::to_string(i);
-    return false;
-  }
-  return true;
-}
-
-}  // namespace
+#include "ecoflight/trajopt/trajectory_service.hpp"
 
 int main(int argc, char** argv) {
+  using namespace ecoflight;
   using namespace ecoflight::trajopt;
   CLI::App app{"Plan a minimum-energy take-off, landing or custom trajectory (paper eq. 29, Ipopt)."};
   app.set_version_flag("--version", std::string("ecoflight-plan ") + ECOFLIGHT_VERSION);
@@ -119,7 +84,7 @@ int main(int argc, char** argv) {
       std::cerr << "ecoflight-plan: custom needs --x0 and --xf\n";
       return exit_code::kUsage;
     }
-    if (!parse_state(x0_text, problem.x0, err) || !parse_state(xf_text, problem.xf, err)) {
+    if (!parse_state_list(x0_text, problem.x0, err) || !parse_state_list(xf_text, problem.xf, err)) {
       std::cerr << "ecoflight-plan: " << err << "\n";
       return exit_code::kUsage;
     }

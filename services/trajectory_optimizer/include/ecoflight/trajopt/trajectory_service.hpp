@@ -1,0 +1,152 @@
+// The on-demand trajectory-optimizer service (issue 4, "The service") without DDS: request
+// validation, solving with TrajectoryOptimizer, the reply, and a FIFO queue served by one worker
+// thread. services/trajectory_optimizer/src/service_main.cpp moves these structs to and from the
+// IDL types TrajectoryRequest / TrajectoryReply.
+#pragma once
+
+#include <array>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ecoflight/config.hpp"
+#include "ecoflight/trajopt/trajectory_optimizer.hpp"
+
+namespace ecoflight::trajopt {
+
+/// Mirrors ecoflight::TrajectoryRequest. The arrays are vectors so that a wrong size can be
+/// represented (over DDS the IDL's fixed arrays make that impossible, but the core checks it).
+struct ServiceRequest {
+  std::uint32_t vehicle_id = 0;
+  std::int64_t sim_time_ns = 0;
+  std::uint64_t step = 0;
+  std::uint64_t request_id = 0;
+  std::vector<double> x0;         // 16 states, all fixed
+  std::vector<double> xf;         // 16 states; entries with xf_free[i] are ignored
+  std::vector<bool> xf_free;      // 16 flags
+  double tf_s = 0.0;
+  std::int64_t nodes = 0;         // N, must be in [kMinNodes, kMaxNodes]
+  bool landing_incentive = false;
+  double incentive_decay_rate_pm2 = 0.0;  // <= 0: the configured k
+  std::array<double, 3> destination_m{};  // eq. (17) destination (used with the incentive)
+  double mass_override_kg = 0.0;          // <= 0: the configured mass
+};
+
+/// = IDL TrajectoryStatus (same order).
+enum class ReplyStatus : int { Ok = 0, MaxIterations, Infeasible, InvalidRequest, Error };
+const char* to_string(ReplyStatus s);
+
+/// Mirrors ecoflight::TrajectoryReply.
+struct ServiceReply {
+  std::uint32_t vehicle_id = 0;
+  std::int64_t sim_time_ns = 0;
+  std::uint64_t step = 0;
+  std::uint64_t request_id = 0;
+  ReplyStatus status = ReplyStatus::Error;
+  std::string reason;        // Ipopt's status text (and context), or the rejection reason
+  double energy_J = 0.0;
+  std::uint32_t iterations = 0;
+  double solve_time_s = 0.0;
+  std::vector<double> node_times_s;
+  std::vector<std::array<double, 16>> states;
+  std::vector<std::array<double, 4>> controls;
+};
+
+/// Progress of the request being solved (one Ipopt iteration).
+struct ServiceProgress {
+  std::uint64_t request_id;
+  std::uint32_t vehicle_id;
+  int iteration;
+  double objective_J;
+  double inf_pr;
+  double inf_du;
+};
+
+class TrajectoryService {
+ public:
+  static constexpr std::int64_t kMinNodes = 3;
+  static constexpr std::int64_t kMaxNodes = 20000;
+
+  /// `config`: vehicle parameters and the optimizer section (every request starts from them).
+  /// Throws ConfigError if the optimizer section is invalid.
+  explicit TrajectoryService(Config config);
+
+  /// Empty when the request is valid, else a human-readable reason.
+  std::optional<std::string> validate(const ServiceRequest& r) const;
+
+  /// Validates, solves and fills the reply (synchronously, on the caller's thread). Never throws:
+  /// a rejected request is InvalidRequest, a solver exception is Error, both with the reason.
+  ServiceReply handle(const ServiceRequest& r, const std::function<void(const ServiceProgress&)>& progress = {}) const;
+
+  /// The problem a valid request describes, and the config it is solved with (mass and k applied).
+  Problem problem_of(const ServiceRequest& r) const;
+  Config config_of(const ServiceRequest& r) const;
+
+  const Config& config() const { return config_; }
+
+ private:
+  static void validate_config(const Config& c);
+  Config config_;
+};
+
+/// A FIFO of requests solved one at a time by one worker thread. Callbacks run on the worker.
+class RequestQueue {
+ public:
+  using ReplyFn = std::function<void(const ServiceReply&)>;
+  using ProgressFn = std::function<void(const ServiceProgress&)>;
+  /// Called on the worker when it starts a request (`queued` = requests still waiting) and when it
+  /// becomes idle (`request` = nullptr).
+  using StateFn = std::function<void(const ServiceRequest* request, std::size_t queued)>;
+
+  /// `capacity`: waiting requests beyond it are answered at once with Error ("queue full").
+  RequestQueue(const TrajectoryService& service, ReplyFn on_reply, ProgressFn on_progress = {}, StateFn on_state = {},
+               std::size_t capacity = 64);
+  ~RequestQueue();  // stop()
+  RequestQueue(const RequestQueue&) = delete;
+  RequestQueue& operator=(const RequestQueue&) = delete;
+
+  /// Queues `r` (thread-safe). Returns false if it was refused (queue full or stopped); the refusal
+  /// reply has then been delivered through on_reply already, on the caller's thread.
+  bool submit(ServiceRequest r);
+  /// Requests waiting (not counting the one being solved).
+  std::size_t waiting() const;
+  /// Replies delivered so far.
+  std::size_t answered() const;
+  /// Blocks until the queue is empty and the worker idle, at most timeout_s. True if idle.
+  bool wait_idle(double timeout_s) const;
+  /// Finishes the request being solved, answers the waiting ones with Error ("service stopping")
+  /// and joins the worker.
+  void stop();
+
+ private:
+  void run();
+  void deliver(const ServiceReply& r);
+
+  const TrajectoryService& service_;
+  ReplyFn on_reply_;
+  ProgressFn on_progress_;
+  StateFn on_state_;
+  std::size_t capacity_;
+  mutable std::mutex mutex_;
+  mutable std::condition_variable cv_;
+  std::deque<ServiceRequest> queue_;
+  bool busy_ = false;
+  bool stop_ = false;
+  std::size_t answered_ = 0;
+  std::mutex reply_mutex_;  // on_reply_ is never run concurrently (worker vs. a refused submit)
+  std::thread worker_;
+};
+
+/// "a,b,c,..." with 16 entries; "nan" or "free" gives NaN. False (and `err`) on bad input.
+bool parse_state_list(const std::string& text, QuadState<double>& x, std::string& err);
+
+/// A reply as a Solution (times, states, controls, status text, energy) for write_csv.
+Solution to_solution(const ServiceReply& r);
+
+}  // namespace ecoflight::trajopt

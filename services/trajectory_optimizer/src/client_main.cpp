@@ -1,0 +1,166 @@
+// ecoflight-plan-client: builds a take-off / landing / custom request (the flags of ecoflight-plan),
+// sends it to ecoflight-trajectory-optimizer over DDS, waits for the reply with its request id,
+// prints the summary and writes the same CSV as ecoflight-plan (trajopt::write_csv).
+#include <CLI/CLI.hpp>
+#include <ecoflightPubSubTypes.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "dds_convert.hpp"
+#include "ecoflight/config.hpp"
+#include "ecoflight/dds/participant.hpp"
+#include "ecoflight/exit_codes.hpp"
+#include "ecoflight/trajopt/trajectory_service.hpp"
+
+namespace {
+using namespace ecoflight;
+using namespace ecoflight::trajopt;
+namespace edds = ::ecoflight::dds;
+using Clock = std::chrono::steady_clock;
+
+int fail(int code, const std::string& msg) {
+  std::cerr << "ecoflight-plan-client: " << msg << "\n";
+  return code;
+}
+
+/// Waits until the request writer has matched at least one reader (the service), at most until `deadline`.
+bool wait_matched(eprosima::fastdds::dds::DataWriter* w, Clock::time_point deadline) {
+  for (;;) {
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    if (w->get_publication_matched_status(st) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK && st.current_count > 0) return true;
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Request a minimum-energy trajectory from ecoflight-trajectory-optimizer over DDS and write it as CSV."};
+  app.set_version_flag("--version", std::string("ecoflight-plan-client ") + ECOFLIGHT_VERSION);
+  std::string mode = "landing", config_file, x0_text, xf_text, out_csv, incentive = "default";
+  double tf = 22.0, mass = 0.0, takeoff_w0 = 912.32, timeout_s = 120.0, incentive_k = 0.0;
+  int nodes = 0;
+  std::uint64_t request_id = 0;
+  bool quiet = false;
+  app.add_option("mode", mode, "takeoff (eqs. 30-31), landing (eqs. 32-33) or custom (--x0/--xf)")
+      ->check(CLI::IsMember({"takeoff", "landing", "custom"}));
+  app.add_option("-c,--config", config_file, "ecoflight YAML config file (dds.* for the domain, optimizer.nodes, vehicle)");
+  app.add_option("--tf", tf, "Horizon tf [s]");
+  app.add_option("-N,--nodes", nodes, "Collocation nodes (default: optimizer.nodes)");
+  app.add_option("--incentive", incentive, "Landing incentive of eq. (17): on, off or default (on for landing)")
+      ->check(CLI::IsMember({"on", "off", "default"}));
+  app.add_option("--incentive-k", incentive_k, "Incentive decay rate k [1/m^2] (0 = the service's config)");
+  app.add_option("--mass", mass, "Total mass [kg] (0 = the service's config)");
+  app.add_option("--takeoff-motor-speed", takeoff_w0, "Take-off x0 motor speed [rad/s] (paper: 912.32)");
+  app.add_option("--x0", x0_text, "custom: 16 comma-separated initial states");
+  app.add_option("--xf", xf_text, "custom: 16 comma-separated final states ('free' leaves one free)");
+  app.add_option("-o,--output", out_csv, "Write the trajectory CSV here");
+  app.add_option("--timeout", timeout_s, "Seconds to wait for the service and its reply")->check(CLI::PositiveNumber);
+  app.add_option("--request-id", request_id, "Request id (default: from the clock and pid)");
+  app.add_flag("-q,--quiet", quiet, "Print only the summary");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? exit_code::kOk : exit_code::kUsage;
+  }
+
+  Config cfg;
+  edds::Settings settings;
+  try {
+    cfg = config_file.empty() ? default_config() : load_config_file(config_file);
+    settings = edds::resolve_settings(cfg.cosim.dds);
+  } catch (const ConfigError& e) {
+    return fail(exit_code::kConfig, e.what());
+  } catch (const edds::DdsError& e) {
+    return fail(exit_code::kConfig, e.what());
+  }
+
+  Problem problem;
+  if (mode == "takeoff") problem = paper_takeoff(tf, takeoff_w0);
+  if (mode == "landing") problem = paper_landing(tf, true);
+  if (mode == "custom") {
+    std::string err;
+    if (x0_text.empty() || xf_text.empty()) return fail(exit_code::kUsage, "custom needs --x0 and --xf");
+    if (!parse_state_list(x0_text, problem.x0, err) || !parse_state_list(xf_text, problem.xf, err)) return fail(exit_code::kUsage, err);
+    problem.landing_incentive = false;
+  }
+  problem.tf_s = tf;
+  problem.nodes = nodes > 0 ? nodes : cfg.optimizer.nodes;
+  if (incentive == "on") problem.landing_incentive = true;
+  if (incentive == "off") problem.landing_incentive = false;
+  if (request_id == 0)
+    request_id = (static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()) << 16) ^
+                 static_cast<std::uint64_t>(::getpid());
+
+  try {
+    edds::Participant participant(settings, "ecoflight-plan-client");
+    std::mutex m;
+    std::condition_variable cv;
+    std::optional<ServiceReply> reply;
+    edds::ReaderScope scope(participant);
+    participant.reader<ecoflight::TrajectoryReplyPubSubType>(
+        edds::topic::kTrajectoryReply, edds::QosClass::Latched, [&](const ecoflight::TrajectoryReply& r) {
+          if (r.request_id() != request_id) return;  // another client's reply (or the latched previous one)
+          std::lock_guard lock(m);
+          reply = from_msg(r);
+          cv.notify_all();
+        });
+    auto writer = participant.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
+    const auto t0 = Clock::now();
+    const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+    if (!wait_matched(writer.raw(), deadline))
+      return fail(exit_code::kTrajectoryTimeout, "no trajectory optimizer on domain " + std::to_string(settings.domain_id) +
+                                                     ", topic '" + participant.topic_name(edds::topic::kTrajectoryRequest) +
+                                                     "' within " + std::to_string(timeout_s) + " s");
+    ecoflight::TrajectoryRequest msg = to_msg(problem, settings.vehicle_id, request_id, mass, incentive_k);
+    if (!quiet)
+      std::printf("# request %llu: %s, tf = %g s, N = %d, incentive %s, mass %s, vehicle %u, domain %d\n",
+                  static_cast<unsigned long long>(request_id), mode.c_str(), tf, problem.nodes, problem.landing_incentive ? "on" : "off",
+                  mass > 0 ? (std::to_string(mass) + " kg").c_str() : "service config", settings.vehicle_id, settings.domain_id);
+    const auto t_send = Clock::now();
+    if (!writer.write(msg)) return fail(exit_code::kDds, "DDS refused the request");
+    {
+      std::unique_lock lock(m);
+      if (!cv.wait_until(lock, deadline, [&] { return reply.has_value(); }))
+        return fail(exit_code::kTrajectoryTimeout,
+                    "no reply to request " + std::to_string(request_id) + " within " + std::to_string(timeout_s) + " s");
+    }
+    const double round_trip = std::chrono::duration<double>(Clock::now() - t_send).count();
+    participant.delete_readers();
+    const ServiceReply& r = *reply;
+    std::printf("request_id: %llu\nstatus: %s\nreason: %s\niterations: %u\nenergy_J: %.6f\nsolve_time_s: %.3f\nround_trip_s: %.3f\nnodes: %zu\n",
+                static_cast<unsigned long long>(r.request_id), to_string(r.status), r.reason.c_str(), r.iterations, r.energy_J,
+                r.solve_time_s, round_trip, r.node_times_s.size());
+    if (!out_csv.empty() && !r.node_times_s.empty()) {
+      Config c = cfg;
+      if (mass > 0.0) {
+        auto& d = c.params.drone;
+        d.body.mass_kg = mass - d.battery.mass_kg - d.payload.mass_kg;
+      }
+      if (r.states.size() != r.node_times_s.size() || r.controls.size() != r.node_times_s.size())
+        return fail(exit_code::kTrajectoryFailed, "reply arrays differ in size: " + std::to_string(r.node_times_s.size()) + " times, " +
+                                                      std::to_string(r.states.size()) + " states, " + std::to_string(r.controls.size()) +
+                                                      " controls");
+      write_csv(out_csv, to_solution(r), MotorPowerModel::from(Vehicle::from(c.params)));
+      std::printf("wrote %s\n", out_csv.c_str());
+    }
+    switch (r.status) {
+      case ReplyStatus::Ok: return exit_code::kOk;
+      case ReplyStatus::InvalidRequest: return fail(exit_code::kTrajectoryInvalid, "request rejected: " + r.reason);
+      default: return fail(exit_code::kTrajectoryFailed, std::string(to_string(r.status)) + ": " + r.reason);
+    }
+  } catch (const edds::DdsError& e) {
+    return fail(exit_code::kDds, e.what());
+  } catch (const std::exception& e) {
+    return fail(exit_code::kFailure, e.what());
+  }
+}

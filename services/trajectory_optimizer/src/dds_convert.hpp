@@ -1,0 +1,84 @@
+// IDL <-> core structs of the trajectory service (used by the service main and the client).
+#pragma once
+
+#include <ecoflight.h>
+
+#include "ecoflight/trajopt/trajectory_service.hpp"
+
+namespace ecoflight::trajopt {
+
+inline ServiceRequest from_msg(const ecoflight::TrajectoryRequest& m) {
+  ServiceRequest r;
+  r.vehicle_id = m.vehicle_id();
+  r.sim_time_ns = m.sim_time_ns();
+  r.step = m.step();
+  r.request_id = m.request_id();
+  r.x0.assign(m.x0().begin(), m.x0().end());
+  r.xf.assign(m.xf().begin(), m.xf().end());
+  r.xf_free.assign(m.xf_free().begin(), m.xf_free().end());
+  r.tf_s = m.tf_s();
+  r.nodes = m.nodes();
+  r.landing_incentive = m.landing_incentive();
+  r.incentive_decay_rate_pm2 = m.incentive_decay_rate_pm2();
+  r.destination_m = m.destination_m();
+  r.mass_override_kg = m.mass_override_kg();
+  return r;
+}
+
+/// Problem (NaN xf entries = free) -> request message.
+inline ecoflight::TrajectoryRequest to_msg(const Problem& p, std::uint32_t vehicle_id, std::uint64_t request_id, double mass_override_kg,
+                                           double incentive_k) {
+  ecoflight::TrajectoryRequest m;
+  m.vehicle_id(vehicle_id);
+  m.request_id(request_id);
+  for (int i = 0; i < sx::kSize; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    m.x0()[k] = p.x0[i];
+    m.xf_free()[k] = std::isnan(p.xf[i]);
+    m.xf()[k] = m.xf_free()[k] ? 0.0 : p.xf[i];
+  }
+  m.tf_s(p.tf_s);
+  m.nodes(static_cast<std::uint32_t>(p.nodes));
+  m.landing_incentive(p.landing_incentive);
+  m.incentive_decay_rate_pm2(incentive_k);
+  const Eigen::Vector3d d = p.destination_m.allFinite() ? p.destination_m : Eigen::Vector3d(p.xf[sx::X], p.xf[sx::Y], p.xf[sx::Z]);
+  m.destination_m({d.x(), d.y(), d.z()});
+  m.mass_override_kg(mass_override_kg);
+  return m;
+}
+
+inline ecoflight::TrajectoryReply to_msg(const ServiceReply& r) {
+  ecoflight::TrajectoryReply m;
+  m.vehicle_id(r.vehicle_id);
+  m.sim_time_ns(r.sim_time_ns);
+  m.step(r.step);
+  m.request_id(r.request_id);
+  m.status(static_cast<ecoflight::TrajectoryStatus>(static_cast<int>(r.status)));
+  m.reason(r.reason);
+  m.energy_J(r.energy_J);
+  m.iterations(r.iterations);
+  m.solve_time_s(r.solve_time_s);
+  m.node_times_s(r.node_times_s);
+  m.states(r.states);
+  m.controls(r.controls);
+  return m;
+}
+
+inline ServiceReply from_msg(const ecoflight::TrajectoryReply& m) {
+  ServiceReply r;
+  r.vehicle_id = m.vehicle_id();
+  r.sim_time_ns = m.sim_time_ns();
+  r.step = m.step();
+  r.request_id = m.request_id();
+  r.status = static_cast<ReplyStatus>(static_cast<int>(m.status()));
+  r.reason = m.reason();
+  r.energy_J = m.energy_J();
+  r.iterations = m.iterations();
+  r.solve_time_s = m.solve_time_s();
+  r.node_times_s = m.node_times_s();
+  r.states = m.states();
+  r.controls = m.controls();
+  return r;
+}
+
+}  // namespace ecoflight::trajopt

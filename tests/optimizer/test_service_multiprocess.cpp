@@ -1,0 +1,374 @@
+// The real ecoflight-trajectory-optimizer on a test-unique DDS domain and topic prefix. The test
+// joins the domain itself (ecoflight::edds::Participant), waits for the service's RUNNING status,
+// then sends requests as a DDS participant and through ecoflight-plan-client, and synchronises on
+// the replies (by request id). Every wait has a deadline; the service is killed on teardown (and
+// dies with the test via PR_SET_PDEATHSIG).
+#include <ecoflightPubSubTypes.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "child_process.hpp"
+#include "ecoflight/config.hpp"
+#include "ecoflight/dds/participant.hpp"
+#include "ecoflight/trajopt/trajectory_optimizer.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace ecoflight;
+using Clock = std::chrono::steady_clock;
+namespace edds = ::ecoflight::dds;
+
+using Child = test_support::Process;
+
+int g_participants = 0;  // Peers created in this process
+
+/// The test's participant: keeps replies by request id and the service's statuses.
+class Peer {
+ public:
+  explicit Peer(const edds::Settings& s) : p_(s, "ecoflight-test-trajectory-peer") {
+    ++g_participants;
+    p_.reader<ecoflight::TrajectoryReplyPubSubType>(edds::topic::kTrajectoryReply, edds::QosClass::Latched,
+                                                    [this](const ecoflight::TrajectoryReply& r) {
+                                                      std::lock_guard l(m_);
+                                                      replies_[r.request_id()] = r;
+                                                      cv_.notify_all();
+                                                    });
+    p_.reader<ecoflight::ServiceStatusPubSubType>(
+        edds::topic::kStatus, edds::QosClass::Latched,
+        [this](const ecoflight::ServiceStatus& st) {
+          if (st.service().to_string() != "trajectory_optimizer") return;
+          std::lock_guard l(m_);
+          status_.push_back({static_cast<int>(st.state()), st.detail().to_string()});
+          cv_.notify_all();
+        },
+        16);
+    writer_.emplace(p_.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command));
+  }
+  ~Peer() { p_.close(); }
+
+  bool wait_running(double timeout_s) {
+    std::unique_lock l(m_);
+    return cv_.wait_for(l, std::chrono::duration<double>(timeout_s),
+                        [&] { return !status_.empty() && status_.back().first == ecoflight::SERVICE_RUNNING; });
+  }
+  /// Waits until the service's request reader matched our writer, then writes.
+  bool send(ecoflight::TrajectoryRequest& r, double timeout_s) {
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+    for (;;) {
+      eprosima::fastdds::dds::PublicationMatchedStatus st;
+      writer_->raw()->get_publication_matched_status(st);
+      if (st.current_count > 0) break;
+      if (Clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return writer_->write(r);
+  }
+  std::optional<ecoflight::TrajectoryReply> wait_reply(std::uint64_t id, double timeout_s) {
+    std::unique_lock l(m_);
+    if (!cv_.wait_for(l, std::chrono::duration<double>(timeout_s), [&] { return replies_.count(id) > 0; })) return std::nullopt;
+    return replies_.at(id);
+  }
+  std::vector<std::string> details() {
+    std::lock_guard l(m_);
+    std::vector<std::string> d;
+    for (const auto& s : status_) d.push_back(s.second);
+    return d;
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::map<std::uint64_t, ecoflight::TrajectoryReply> replies_;
+  std::vector<std::pair<int, std::string>> status_;
+  std::optional<edds::Writer<ecoflight::TrajectoryRequest>> writer_;
+  edds::Participant p_;  // last: its callbacks use the members above
+};
+
+ecoflight::TrajectoryRequest request_of(const trajopt::Problem& p, std::uint64_t id, double mass = 0.0) {
+  ecoflight::TrajectoryRequest m;
+  m.vehicle_id(1);
+  m.request_id(id);
+  for (int i = 0; i < sx::kSize; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    m.x0()[k] = p.x0[i];
+    m.xf_free()[k] = std::isnan(p.xf[i]);
+    m.xf()[k] = m.xf_free()[k] ? 0.0 : p.xf[i];
+  }
+  m.tf_s(p.tf_s);
+  m.nodes(static_cast<std::uint32_t>(p.nodes));
+  m.landing_incentive(p.landing_incentive);
+  m.destination_m({p.xf[sx::X], p.xf[sx::Y], p.xf[sx::Z]});
+  m.mass_override_kg(mass);
+  return m;
+}
+
+/// The same problem solved in this process with the library (the offline reference).
+trajopt::Solution offline(const trajopt::Problem& p, double mass = 0.0) {
+  Config cfg = default_config();
+  if (mass > 0) {
+    auto& d = cfg.params.drone;
+    d.body.mass_kg = mass - d.battery.mass_kg - d.payload.mass_kg;
+  }
+  const trajopt::TrajectoryOptimizer opt(Vehicle::from(cfg.params), cfg.optimizer);
+  return opt.solve(p);
+}
+
+struct ClientRun {
+  int code = -1;
+  std::string out;
+  double wall_s = 0;
+};
+
+constexpr double kEnergyRelTol = 1e-9;  // same library, same inputs: the DDS path must not change the result
+
+class TrajectoryServiceMp : public ::testing::Test {
+ public:
+  void SetUp() override {
+    domain_ = 200 + static_cast<int>(::getpid() % 30);
+    prefix_ = "opt" + std::to_string(::getpid()) + "/";
+    dir_ = fs::path(ECOFLIGHT_OPT_WORK_DIR) /
+           (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    env_ = {{"ECOFLIGHT_DOMAIN_ID", std::to_string(domain_)}, {"ECOFLIGHT_TOPIC_PREFIX", prefix_}, {"ECOFLIGHT_VEHICLE_ID", "1"}};
+    std::cout << "[ domain " << domain_ << ", prefix '" << prefix_ << "', logs in " << dir_ << " ]" << std::endl;
+  }
+  ClientRun client(const std::vector<std::string>& args, const std::string& tag, double timeout_s = 60) {
+    std::vector<std::string> argv{ECOFLIGHT_PLAN_CLIENT_EXE};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const auto t0 = Clock::now();
+    Child c(tag, argv, env_, dir_ / (tag + ".log"));
+    const auto code = c.wait_for(timeout_s);
+    ClientRun r;
+    r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    r.code = code ? *code : -1;
+    c.kill_and_reap();
+    r.out = c.log();
+    return r;
+  }
+
+ public:
+  int domain_ = 0;
+  std::string prefix_;
+  fs::path dir_;
+  std::map<std::string, std::string> env_;
+};
+
+TEST_F(TrajectoryServiceMp, MalformedLandingTakeoffInfeasible) {
+  edds::Settings s;
+  s.domain_id = domain_;
+  s.topic_prefix = prefix_;
+  s.vehicle_id = 1;
+  Peer peer(s);
+  // Heartbeats (and so progress details) every 50 ms, so that even these short solves report progress.
+  const fs::path cfg = dir_ / "service.yaml";
+  std::ofstream(cfg) << "version: 1\ndds:\n  heartbeat_period_s: 0.05\n";
+  Child svc("service", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()}, env_, dir_ / "service.log");
+  ASSERT_TRUE(peer.wait_running(30)) << "no RUNNING status within 30 s:\n" << svc.log();
+
+  // 1. Malformed: NaN in x0 and tf < 0 -> INVALID_REQUEST with the reason; the service keeps serving.
+  {
+    auto bad = request_of(trajopt::paper_landing(22.0, true), 1001);
+    bad.x0()[2] = std::numeric_limits<double>::quiet_NaN();
+    bad.nodes(60);
+    ASSERT_TRUE(peer.send(bad, 30)) << "the service's request reader did not match within 30 s";
+    const auto r = peer.wait_reply(1001, 30);
+    ASSERT_TRUE(r) << "no reply to the malformed request:\n" << svc.log();
+    EXPECT_EQ(r->status(), ecoflight::TRAJECTORY_INVALID_REQUEST);
+    EXPECT_NE(r->reason().find("x0[2] (z) is not finite"), std::string::npos) << r->reason();
+    EXPECT_TRUE(r->node_times_s().empty());
+    auto bad2 = request_of(trajopt::paper_landing(-1.0, true), 1002);
+    bad2.nodes(60);
+    ASSERT_TRUE(peer.send(bad2, 5));
+    const auto r2 = peer.wait_reply(1002, 30);
+    ASSERT_TRUE(r2);
+    EXPECT_EQ(r2->status(), ecoflight::TRAJECTORY_INVALID_REQUEST);
+    EXPECT_NE(r2->reason().find("tf_s must be > 0"), std::string::npos) << r2->reason();
+    EXPECT_FALSE(svc.poll()) << "the service exited after a malformed request:\n" << svc.log();
+  }
+
+  // 2. Landing, N = 60, via this participant; energy against the offline solve.
+  {
+    trajopt::Problem p = trajopt::paper_landing(22.0, true);
+    p.nodes = 60;
+    auto req = request_of(p, 2001);
+    const auto t0 = Clock::now();
+    ASSERT_TRUE(peer.send(req, 5));
+    const auto r = peer.wait_reply(2001, 60);
+    ASSERT_TRUE(r) << "no landing reply within 60 s:\n" << svc.log();
+    const double rt = std::chrono::duration<double>(Clock::now() - t0).count();
+    const trajopt::Solution ref = offline(p);
+    ASSERT_TRUE(ref.success) << ref.status_text;
+    EXPECT_EQ(r->status(), ecoflight::TRAJECTORY_OK) << r->reason();
+    EXPECT_EQ(r->request_id(), 2001u);
+    EXPECT_EQ(r->vehicle_id(), 1u);
+    ASSERT_EQ(r->node_times_s().size(), 60u);
+    ASSERT_EQ(r->states().size(), 60u);
+    ASSERT_EQ(r->controls().size(), 60u);
+    EXPECT_DOUBLE_EQ(r->node_times_s().back(), 22.0);
+    EXPECT_NEAR(r->energy_J(), ref.energy_J, kEnergyRelTol * ref.energy_J);
+    EXPECT_EQ(r->iterations(), static_cast<std::uint32_t>(ref.iterations));
+    EXPECT_NEAR(r->states().back()[0], 6070.21, 1e-6);
+    std::cout << "landing N=60: request->reply " << rt << " s, solve " << r->solve_time_s() << " s, " << r->iterations()
+              << " iterations, energy " << r->energy_J() << " J (offline " << ref.energy_J << " J)" << std::endl;
+  }
+
+  // 3. Take-off with the light drone (1.631 kg), N = 60, through the client binary started now
+  //    (after the service): exit 0, summary and the CSV.
+  {
+    trajopt::Problem p = trajopt::paper_takeoff(22.0);
+    p.nodes = 60;
+    const fs::path csv = dir_ / "takeoff.csv";
+    const ClientRun c = client({"takeoff", "--tf", "22", "-N", "60", "--mass", "1.631", "--request-id", "3001", "--timeout", "60", "-o",
+                          csv.string()},
+                         "client_takeoff", 90);
+    ASSERT_EQ(c.code, 0) << c.out << "\nservice:\n" << svc.log();
+    EXPECT_NE(c.out.find("status: OK"), std::string::npos) << c.out;
+    EXPECT_NE(c.out.find("request_id: 3001"), std::string::npos) << c.out;
+    const trajopt::Solution ref = offline(p, 1.631);
+    ASSERT_TRUE(ref.success) << ref.status_text;
+    const auto pos = c.out.find("energy_J: ");
+    ASSERT_NE(pos, std::string::npos) << c.out;
+    const double e = std::stod(c.out.substr(pos + 10));
+    EXPECT_NEAR(e, ref.energy_J, 1e-6 * ref.energy_J);  // printed with 6 decimals
+    const trajopt::Solution back = trajopt::read_csv(csv.string());
+    ASSERT_EQ(back.t_s.size(), 60u);
+    EXPECT_EQ(back.x.back()[sx::X], ref.x.back()[sx::X]);  // 17 digits round-trip exactly
+    EXPECT_EQ(back.u[30], ref.u[30]);
+    std::ifstream in(csv);
+    std::string header;
+    std::getline(in, header);
+    EXPECT_EQ(header, "t_s,x,y,z,vx,vy,vz,phi,theta,psi,phi_dot,theta_dot,psi_dot,w1,w2,w3,w4,a1,a2,a3,a4,power_W");
+    std::cout << "take-off 1.631 kg N=60 via client: " << c.wall_s << " s wall, energy " << e << " J (offline " << ref.energy_J
+              << " J)" << std::endl;
+  }
+
+  // 4. Take-off as printed (2.57 kg), tf = 22 s, N = 30: infeasible, with Ipopt's status as reason.
+  //    Once as a DDS participant, once through the client (exit code 22).
+  {
+    trajopt::Problem p = trajopt::paper_takeoff(22.0);
+    p.nodes = 30;
+    auto req = request_of(p, 4001);
+    ASSERT_TRUE(peer.send(req, 5));
+    const auto r = peer.wait_reply(4001, 60);
+    ASSERT_TRUE(r) << "no reply to the infeasible take-off:\n" << svc.log();
+    EXPECT_EQ(r->status(), ecoflight::TRAJECTORY_INFEASIBLE) << r->reason();
+    EXPECT_NE(r->reason().find("Infeasible_Problem_Detected"), std::string::npos) << r->reason();
+    EXPECT_EQ(r->request_id(), 4001u);
+    const ClientRun c = client({"takeoff", "--tf", "22", "-N", "30", "--request-id", "4002", "--timeout", "60", "-q"}, "client_infeasible", 90);
+    EXPECT_EQ(c.code, 22) << c.out;
+    EXPECT_NE(c.out.find("status: INFEASIBLE"), std::string::npos) << c.out;
+    EXPECT_NE(c.out.find("Infeasible_Problem_Detected"), std::string::npos) << c.out;
+    std::cout << "infeasible take-off: " << r->reason() << std::endl;
+  }
+
+  // 5. A client whose request the service rejects: exit code 21 with the reason.
+  {
+    const ClientRun c = client({"landing", "-N", "2", "--request-id", "5001", "--timeout", "30", "-q"}, "client_invalid", 60);
+    EXPECT_EQ(c.code, 21) << c.out;
+    EXPECT_NE(c.out.find("nodes must be in [3, 20000], got 2"), std::string::npos) << c.out;
+  }
+
+  // Progress reached the status topic, and SIGTERM stops the service cleanly.
+  // e.g. "solving request 2001 (vehicle 1): iteration 12, objective 3.4e+04 J, inf_pr 1.2e-03, inf_du ..."
+  bool progress_seen = false;
+  for (const auto& d : peer.details())
+    progress_seen |= d.find("solving request") != std::string::npos && d.find(": iteration ") != std::string::npos &&
+                     d.find("objective") != std::string::npos && d.find("inf_pr") != std::string::npos;
+  EXPECT_TRUE(progress_seen) << "no ServiceStatus detail with iteration, objective and inf_pr";
+  svc.signal(SIGTERM);
+  const auto code = svc.wait_for(30);
+  ASSERT_TRUE(code) << "service did not stop within 30 s";
+  EXPECT_EQ(*code, 0) << svc.log();
+}
+
+TEST_F(TrajectoryServiceMp, ClientTimesOutWithoutService) {
+  const ClientRun c = client({"landing", "-N", "60", "--timeout", "1", "-q"}, "client_alone", 30);
+  EXPECT_EQ(c.code, 20) << c.out;
+  EXPECT_NE(c.out.find("no trajectory optimizer"), std::string::npos) << c.out;
+}
+
+/// A 500-node reply (the paper's N: 500 x 21 doubles, about 84 KB of payload, more than one UDP
+/// datagram) reaches both the test participant and the client. `udp`: UDPv4-only profile (Fast DDS
+/// fragments the sample), else the default transports (shared memory between local processes).
+void large_reply(TrajectoryServiceMp& t, bool udp) {
+  if (udp) ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", ECOFLIGHT_UDP_PROFILE, 1);
+  struct Unset {
+    bool on;
+    ~Unset() {
+      if (on) ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+    }
+  } unset{udp};
+  edds::Settings s;
+  s.domain_id = t.domain_;
+  s.topic_prefix = t.prefix_;
+  s.vehicle_id = 1;
+  Peer peer(s);
+  Child svc("service", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE}, t.env_, t.dir_ / "service.log");
+  ASSERT_TRUE(peer.wait_running(30)) << "no RUNNING status within 30 s:\n" << svc.log();
+  const std::string h = "1145.0746";  // hover speed of the 2.57 kg drone
+  const fs::path csv = t.dir_ / "hop500.csv";
+  const ClientRun c = t.client({"custom", "--x0", "0,0,10,0,0,0,0,0,0,0,0,0," + h + "," + h + "," + h + "," + h, "--xf",
+                                "5,0,10,0,0,0,free,free,free,free,free,free,free,free,free,free", "--tf", "5", "-N", "500",
+                                "--request-id", "6001", "--timeout", "60", "-q", "-o", csv.string()},
+                               udp ? "client_udp" : "client_shm", 90);
+  ASSERT_EQ(c.code, 0) << c.out << "\nservice:\n" << svc.log();
+  EXPECT_NE(c.out.find("nodes: 500"), std::string::npos) << c.out;
+  const trajopt::Solution back = trajopt::read_csv(csv.string());
+  ASSERT_EQ(back.t_s.size(), 500u);
+  EXPECT_DOUBLE_EQ(back.t_s.back(), 5.0);
+  EXPECT_NEAR(back.x.back()[sx::X], 5.0, 1e-6);
+  const auto r = peer.wait_reply(6001, 10);  // the test participant got the same 84 KB sample
+  ASSERT_TRUE(r) << "the test participant did not receive the 500-node reply";
+  ASSERT_EQ(r->states().size(), 500u);
+  ASSERT_EQ(r->controls().size(), 500u);
+  EXPECT_EQ(r->states()[250][0], back.x[250][sx::X]);
+  std::cout << (udp ? "UDP" : "shared memory") << ": 500-node reply via client in " << c.wall_s << " s wall (solve "
+            << r->solve_time_s() << " s, " << r->iterations() << " iterations)" << std::endl;
+  svc.signal(SIGTERM);
+  const auto code = svc.wait_for(30);
+  ASSERT_TRUE(code) << "service did not stop within 30 s";
+  EXPECT_EQ(*code, 0) << svc.log();
+}
+
+TEST_F(TrajectoryServiceMp, LargeReplySharedMemory) { large_reply(*this, false); }
+// Fast DDS reads FASTRTPS_DEFAULT_PROFILES_FILE once per process: this case needs to create the
+// process' first participant, which it does under ctest (one process per case).
+TEST_F(TrajectoryServiceMp, LargeReplyUdpFragmented) {
+  if (g_participants > 0) GTEST_SKIP() << "needs its own process (run it alone, as ctest does)";
+  large_reply(*this, true);
+}
+
+}  // namespace
+
+// gtest_main, plus: a run whose --gtest_filter selects no test fails (ctest runs one case per filter).
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  const int rc = RUN_ALL_TESTS();
+  if (rc == 0 && !GTEST_FLAG_GET(list_tests) && ::testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
+    std::cerr << "no test matches the filter '" << GTEST_FLAG_GET(filter) << "'\n";
+    return 1;
+  }
+  return rc;
+}

@@ -1,0 +1,320 @@
+// TrajectoryService (validation, solve -> reply) and RequestQueue (FIFO, one at a time, refusal,
+// stop) without DDS.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <limits>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "ecoflight/trajopt/trajectory_service.hpp"
+
+namespace {
+
+using namespace ecoflight;
+using namespace ecoflight::trajopt;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Config quiet_config() { return default_config(); }
+
+/// A 5 m hop at 10 m altitude in 5 s, N = 30 (the ecoflight-plan CLI test's problem): fast.
+ServiceRequest hop(std::uint64_t id, std::int64_t nodes = 30) {
+  const double hover = Vehicle::from(default_config().params).d.hover_speed_radps;
+  ServiceRequest r;
+  r.vehicle_id = 7;
+  r.sim_time_ns = 123;
+  r.step = 4;
+  r.request_id = id;
+  r.x0.assign(16, 0.0);
+  r.x0[sx::Z] = 10.0;
+  for (int i = sx::W1; i <= sx::W4; ++i) r.x0[static_cast<std::size_t>(i)] = hover;
+  r.xf.assign(16, 0.0);
+  r.xf[sx::X] = 5.0;
+  r.xf[sx::Z] = 10.0;
+  r.xf_free.assign(16, true);
+  for (int i : {sx::X, sx::Y, sx::Z, sx::VX, sx::VY, sx::VZ}) r.xf_free[static_cast<std::size_t>(i)] = false;
+  r.tf_s = 5.0;
+  r.nodes = nodes;
+  return r;
+}
+
+struct Case {
+  const char* what;
+  std::function<void(ServiceRequest&)> edit;
+  const char* reason_has;
+};
+
+TEST(TrajectoryService, ValidRequestPasses) {
+  const TrajectoryService svc(quiet_config());
+  EXPECT_EQ(svc.validate(hop(1)), std::nullopt);
+  auto r = hop(1);
+  r.xf[sx::Z] = kNaN;  // free entries are ignored, whatever they hold
+  r.xf[sx::W1] = -kInf;
+  r.xf_free[sx::Z] = r.xf_free[sx::W1] = true;
+  EXPECT_EQ(svc.validate(r), std::nullopt);
+  r.nodes = 3;
+  EXPECT_EQ(svc.validate(r), std::nullopt);
+  r.nodes = 20000;
+  EXPECT_EQ(svc.validate(r), std::nullopt);
+  r.x0[sx::PHI] = M_PI / 10;  // on the bound is inside
+  EXPECT_EQ(svc.validate(r), std::nullopt);
+}
+
+TEST(TrajectoryService, EveryBadRequestClassIsRejectedWithAReason) {
+  const TrajectoryService svc(quiet_config());
+  const double w_max = svc.config().params.motor.max_speed_radps;
+  const std::vector<Case> cases = {
+      {"NaN in x0", [](ServiceRequest& r) { r.x0[sx::VX] = kNaN; }, "x0[3] (vx) is not finite"},
+      {"inf in x0", [](ServiceRequest& r) { r.x0[sx::Z] = kInf; }, "x0[2] (z) is not finite"},
+      {"NaN in fixed xf", [](ServiceRequest& r) { r.xf[sx::X] = kNaN; }, "xf[0] (x) is not finite"},
+      {"inf in fixed xf", [](ServiceRequest& r) { r.xf[sx::VZ] = -kInf; }, "xf[5] (vz) is not finite"},
+      {"NaN tf", [](ServiceRequest& r) { r.tf_s = kNaN; }, "tf_s is not finite"},
+      {"inf tf", [](ServiceRequest& r) { r.tf_s = kInf; }, "tf_s is not finite"},
+      {"NaN mass", [](ServiceRequest& r) { r.mass_override_kg = kNaN; }, "mass_override_kg is not finite"},
+      {"NaN k", [](ServiceRequest& r) { r.incentive_decay_rate_pm2 = kNaN; }, "incentive_decay_rate_pm2 is not finite"},
+      {"NaN destination with incentive", [](ServiceRequest& r) { r.landing_incentive = true, r.destination_m[1] = kNaN; },
+       "destination_m[1] is not finite"},
+      {"x0 too short", [](ServiceRequest& r) { r.x0.resize(15); }, "x0 has 15 entries, expected 16"},
+      {"xf too long", [](ServiceRequest& r) { r.xf.resize(17); }, "xf has 17 entries, expected 16"},
+      {"xf_free empty", [](ServiceRequest& r) { r.xf_free.clear(); }, "xf_free has 0 entries, expected 16"},
+      {"tf = 0", [](ServiceRequest& r) { r.tf_s = 0.0; }, "tf_s must be > 0"},
+      {"tf < 0", [](ServiceRequest& r) { r.tf_s = -3.0; }, "tf_s must be > 0, got -3"},
+      {"N = 2", [](ServiceRequest& r) { r.nodes = 2; }, "nodes must be in [3, 20000], got 2"},
+      {"N = 0", [](ServiceRequest& r) { r.nodes = 0; }, "nodes must be in [3, 20000], got 0"},
+      {"N = 20001", [](ServiceRequest& r) { r.nodes = 20001; }, "nodes must be in [3, 20000], got 20001"},
+      {"x0 motor above omega_max", [=](ServiceRequest& r) { r.x0[sx::W3] = w_max + 1.0; }, "x0: motor speed w3"},
+      {"x0 motor negative", [](ServiceRequest& r) { r.x0[sx::W1] = -1.0; }, "x0: motor speed w1 = -1"},
+      {"xf motor above omega_max", [=](ServiceRequest& r) { r.xf_free[sx::W4] = false, r.xf[sx::W4] = w_max * 1.01; },
+       "xf: motor speed w4"},
+      {"x0 phi beyond pi/10", [](ServiceRequest& r) { r.x0[sx::PHI] = 0.32; }, "x0: |phi| = 0.32 rad > max tilt"},
+      {"x0 theta beyond -pi/10", [](ServiceRequest& r) { r.x0[sx::THETA] = -0.4; }, "x0: |theta| = 0.4 rad > max tilt"},
+      {"xf theta beyond pi/10", [](ServiceRequest& r) { r.xf_free[sx::THETA] = false, r.xf[sx::THETA] = 0.5; },
+       "xf: |theta| = 0.5 rad"},
+      {"x0 below ground", [](ServiceRequest& r) { r.x0[sx::Z] = -0.1; }, "x0: z = -0.1 m is below the ground"},
+      {"xf below ground", [](ServiceRequest& r) { r.xf[sx::Z] = -2.0; }, "xf: z = -2 m is below the ground"},
+      {"mass leaves no body", [](ServiceRequest& r) { r.mass_override_kg = 0.1; }, "leaves no positive body mass"},
+  };
+  for (const auto& c : cases) {
+    auto r = hop(42);
+    c.edit(r);
+    const auto why = svc.validate(r);
+    ASSERT_TRUE(why.has_value()) << c.what << " was accepted";
+    EXPECT_NE(why->find(c.reason_has), std::string::npos) << c.what << ": reason '" << *why << "' lacks '" << c.reason_has << "'";
+    const ServiceReply rep = svc.handle(r);
+    EXPECT_EQ(rep.status, ReplyStatus::InvalidRequest) << c.what;
+    EXPECT_EQ(rep.reason, *why) << c.what;
+    EXPECT_EQ(rep.request_id, 42u);
+    EXPECT_EQ(rep.vehicle_id, 7u);
+    EXPECT_TRUE(rep.node_times_s.empty() && rep.states.empty() && rep.controls.empty()) << c.what;
+  }
+}
+
+TEST(TrajectoryService, SolvesAndFillsTheReplyLikeTheCore) {
+  const TrajectoryService svc(quiet_config());
+  std::vector<ServiceProgress> progress;
+  const ServiceRequest req = hop(9, 30);
+  const ServiceReply r = svc.handle(req, [&](const ServiceProgress& p) { progress.push_back(p); });
+  ASSERT_EQ(r.status, ReplyStatus::Ok) << r.reason;
+  EXPECT_EQ(r.reason, "Solve_Succeeded");
+  EXPECT_EQ(r.request_id, 9u);
+  EXPECT_EQ(r.vehicle_id, 7u);
+  EXPECT_EQ(r.sim_time_ns, 123);
+  EXPECT_EQ(r.step, 4u);
+  ASSERT_EQ(r.node_times_s.size(), 30u);
+  ASSERT_EQ(r.states.size(), 30u);
+  ASSERT_EQ(r.controls.size(), 30u);
+  EXPECT_DOUBLE_EQ(r.node_times_s.front(), 0.0);
+  EXPECT_DOUBLE_EQ(r.node_times_s.back(), 5.0);
+  EXPECT_NEAR(r.states.back()[sx::X], 5.0, 1e-6);
+  EXPECT_GT(r.iterations, 0u);
+  EXPECT_GT(r.solve_time_s, 0.0);
+  ASSERT_FALSE(progress.empty());
+  EXPECT_EQ(progress.front().request_id, 9u);
+  EXPECT_EQ(progress.back().iteration, static_cast<int>(r.iterations));
+  // The same problem through the core directly: identical result.
+  const Config cfg = svc.config_of(req);
+  const TrajectoryOptimizer opt(Vehicle::from(cfg.params), cfg.optimizer);
+  const Solution s = opt.solve(svc.problem_of(req));
+  ASSERT_TRUE(s.success);
+  EXPECT_DOUBLE_EQ(r.energy_J, s.energy_J);
+  EXPECT_EQ(r.iterations, static_cast<std::uint32_t>(s.iterations));
+  EXPECT_GT(r.energy_J, 1000.0);  // 5 s of hovering is several kJ
+  // to_solution + write_csv path sees the same numbers.
+  const Solution back = to_solution(r);
+  ASSERT_EQ(back.x.size(), 30u);
+  EXPECT_EQ(back.x[10], s.x[10]);
+  EXPECT_EQ(back.u[10], s.u[10]);
+}
+
+TEST(TrajectoryService, MassAndIncentiveOverridesReachTheProblem) {
+  const TrajectoryService svc(quiet_config());
+  auto r = hop(1);
+  r.mass_override_kg = 1.631;
+  r.incentive_decay_rate_pm2 = 5.0;
+  r.landing_incentive = true;
+  r.destination_m = {5.0, 0.0, 10.0};
+  const Config c = svc.config_of(r);
+  EXPECT_NEAR(Vehicle::from(c.params).d.mass_kg, 1.631, 1e-12);
+  EXPECT_EQ(c.params.landing.incentive_decay_rate_pm2, 5.0);
+  const Problem p = svc.problem_of(r);
+  EXPECT_TRUE(p.landing_incentive);
+  EXPECT_EQ(p.destination_m, Eigen::Vector3d(5.0, 0.0, 10.0));
+  EXPECT_TRUE(std::isnan(p.xf[sx::PHI]));  // free
+  EXPECT_EQ(p.xf[sx::X], 5.0);
+  EXPECT_EQ(p.nodes, 30);
+  // Unset overrides keep the config.
+  const Config d = svc.config_of(hop(1));
+  EXPECT_EQ(d.params.drone.body.mass_kg, svc.config().params.drone.body.mass_kg);
+}
+
+TEST(TrajectoryService, BadOptimizerConfigIsAConfigError) {
+  Config c = default_config();
+  c.optimizer.ipopt.options = "no_such_option=1";
+  EXPECT_THROW(TrajectoryService{c}, ConfigError);
+}
+
+// ------------------------------------------------------------------------------------ queue
+
+struct Recorder {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<ServiceReply> replies;
+  std::vector<std::uint64_t> started;
+  void add(const ServiceReply& r) {
+    std::lock_guard l(m);
+    replies.push_back(r);
+    cv.notify_all();
+  }
+  bool wait(std::size_t n, double timeout_s) {
+    std::unique_lock l(m);
+    return cv.wait_for(l, std::chrono::duration<double>(timeout_s), [&] { return replies.size() >= n; });
+  }
+};
+
+TEST(RequestQueue, SolvesInArrivalOrderOneAtATime) {
+  const TrajectoryService svc(quiet_config());
+  Recorder rec;
+  std::atomic<int> active{0}, max_active{0};
+  std::mutex pm;
+  std::vector<std::uint64_t> progress_ids;  // request of every progress event, in order
+  RequestQueue q(
+      svc,
+      [&](const ServiceReply& r) {
+        rec.add(r);
+        --active;
+      },
+      [&](const ServiceProgress& p) {
+        std::lock_guard l(pm);
+        progress_ids.push_back(p.request_id);
+      },
+      [&](const ServiceRequest* r, std::size_t) {
+        if (!r) return;
+        max_active = std::max(max_active.load(), ++active);
+        std::lock_guard l(rec.m);
+        rec.started.push_back(r->request_id);
+      });
+  auto bad = hop(2);
+  bad.tf_s = -1.0;
+  ASSERT_TRUE(q.submit(hop(1)));
+  ASSERT_TRUE(q.submit(bad));
+  ASSERT_TRUE(q.submit(hop(3, 25)));
+  ASSERT_TRUE(rec.wait(3, 120)) << "3 replies within 120 s";
+  ASSERT_TRUE(q.wait_idle(10));
+  EXPECT_EQ(q.answered(), 3u);
+  EXPECT_EQ(q.waiting(), 0u);
+  ASSERT_EQ(rec.replies.size(), 3u);
+  EXPECT_EQ(rec.replies[0].request_id, 1u);
+  EXPECT_EQ(rec.replies[0].status, ReplyStatus::Ok) << rec.replies[0].reason;
+  EXPECT_EQ(rec.replies[1].request_id, 2u);
+  EXPECT_EQ(rec.replies[1].status, ReplyStatus::InvalidRequest);
+  EXPECT_EQ(rec.replies[2].request_id, 3u);
+  EXPECT_EQ(rec.replies[2].status, ReplyStatus::Ok) << rec.replies[2].reason;
+  EXPECT_EQ(rec.replies[2].node_times_s.size(), 25u);
+  EXPECT_EQ(rec.started, (std::vector<std::uint64_t>{1, 2, 3}));
+  EXPECT_EQ(max_active.load(), 1) << "two requests were solved at once";
+  // Progress of request 3 never precedes progress of request 1.
+  std::lock_guard l(pm);
+  ASSERT_FALSE(progress_ids.empty());
+  EXPECT_TRUE(std::is_sorted(progress_ids.begin(), progress_ids.end()));
+  EXPECT_EQ(progress_ids.front(), 1u);
+  EXPECT_EQ(progress_ids.back(), 3u);
+}
+
+TEST(RequestQueue, RefusesBeyondCapacityAndAnswersWaitingRequestsOnStop) {
+  const TrajectoryService svc(quiet_config());
+  Recorder rec;
+  // The first request's first progress event blocks the worker until `release`, so the queue's
+  // state is known exactly while the test submits.
+  std::mutex gm;
+  std::condition_variable gcv;
+  bool in_solve = false, release = false;
+  auto q = std::make_unique<RequestQueue>(
+      svc, [&](const ServiceReply& r) { rec.add(r); },
+      [&](const ServiceProgress& p) {
+        if (p.request_id != 1) return;
+        std::unique_lock l(gm);
+        in_solve = true;
+        gcv.notify_all();
+        gcv.wait(l, [&] { return release; });
+      },
+      RequestQueue::StateFn{}, /*capacity=*/1);
+  ASSERT_TRUE(q->submit(hop(1)));
+  {
+    std::unique_lock l(gm);
+    ASSERT_TRUE(gcv.wait_for(l, std::chrono::seconds(30), [&] { return in_solve; })) << "request 1 did not start";
+  }
+  ASSERT_TRUE(q->submit(hop(2)));   // waits
+  EXPECT_EQ(q->waiting(), 1u);
+  EXPECT_FALSE(q->submit(hop(3)));  // queue full: answered at once
+  ASSERT_TRUE(rec.wait(1, 1));
+  EXPECT_EQ(rec.replies[0].request_id, 3u);
+  EXPECT_EQ(rec.replies[0].status, ReplyStatus::Error);
+  EXPECT_NE(rec.replies[0].reason.find("queue full"), std::string::npos) << rec.replies[0].reason;
+
+  std::thread stopper([&] { q->stop(); });
+  // Once stop() has begun, submissions are refused as "service stopping".
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  bool stopping = false;
+  for (std::uint64_t id = 100; !stopping && std::chrono::steady_clock::now() < deadline; ++id) {
+    EXPECT_FALSE(q->submit(hop(id)));
+    std::lock_guard l(rec.m);
+    stopping = rec.replies.back().reason == "service stopping";
+    if (!stopping) std::this_thread::yield();
+  }
+  ASSERT_TRUE(stopping);
+  {
+    std::lock_guard l(gm);
+    release = true;
+  }
+  gcv.notify_all();
+  stopper.join();
+  // Request 1 finished normally, request 2 (waiting) was answered, not dropped.
+  std::lock_guard l(rec.m);
+  ASSERT_GE(rec.replies.size(), 4u);
+  const auto& r1 = rec.replies[rec.replies.size() - 2];
+  const auto& r2 = rec.replies.back();
+  EXPECT_EQ(r1.request_id, 1u);
+  EXPECT_EQ(r1.status, ReplyStatus::Ok) << r1.reason;
+  EXPECT_EQ(r2.request_id, 2u);
+  EXPECT_EQ(r2.status, ReplyStatus::Error);
+  EXPECT_EQ(r2.reason, "service stopping");
+}
+
+TEST(TrajectoryService, ParseStateList) {
+  QuadState<double> x;
+  std::string err;
+  EXPECT_TRUE(parse_state_list("1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,free", x, err)) << err;
+  EXPECT_EQ(x[0], 1.0);
+  EXPECT_TRUE(std::isnan(x[15]));
+  EXPECT_FALSE(parse_state_list("1,2,3", x, err));
+  EXPECT_NE(err.find("got 3"), std::string::npos);
+  EXPECT_FALSE(parse_state_list("1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,abc", x, err));
+  EXPECT_NE(err.find("abc"), std::string::npos);
+}
+
+}  // namespace
