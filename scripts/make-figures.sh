@@ -11,4 +11,5 @@ trap 'rm -rf "$tmp"' EXIT
 "$BUILD/services/ecoflight-epm" --from 0.25 --to 25 --step 0.25 > "$tmp/epm.csv" 2> "$tmp/optima.txt"
 /usr/bin/python3 "$ROOT/scripts/plot_epm.py" "$tmp/epm.csv" "$ROOT/docs/figures" "$tmp/optima.txt"
 "$ROOT/scripts/cosim_fig7.sh" "$BUILD"
+/usr/bin/python3 "$ROOT/scripts/plot_trajectories.py" "$ROOT/docs/results" "$ROOT/docs/figures"  # Figs. 8-10
 echo "figures written to docs/figures/" >&2
