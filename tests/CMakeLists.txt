@@ -20,6 +20,8 @@ endif()
 # Per-area suites (co-simulation, optimizer), each in its own folder; tests/support holds helpers
 # they share (child processes for the multi-process tests).
 include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)
+add_library(ecoflight_strict_gtest_main STATIC support/strict_gtest_main.cpp)
+target_link_libraries(ecoflight_strict_gtest_main PUBLIC GTest::gtest)
 foreach(dir cosim optimizer)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

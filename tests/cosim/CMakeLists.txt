@@ -26,7 +26,7 @@ target_link_libraries(ecoflight_cyclone_reader PRIVATE ecoflight_cyclone_types C
 # domain and topic prefix; the test process joins the domain and synchronises on DDS samples.
 set(COSIM_SERVICES ecoflight-plant ecoflight-energy-monitor ecoflight-cruise-regulator ecoflight-recorder)
 add_executable(ecoflight_cosim_multiprocess_tests test_multiprocess.cpp)
-target_link_libraries(ecoflight_cosim_multiprocess_tests PRIVATE ecoflight::dds GTest::gtest ecoflight_warnings)
+target_link_libraries(ecoflight_cosim_multiprocess_tests PRIVATE ecoflight::dds ecoflight_strict_gtest_main ecoflight_warnings)
 add_dependencies(ecoflight_cosim_multiprocess_tests ${COSIM_SERVICES})
 target_compile_definitions(ecoflight_cosim_multiprocess_tests PRIVATE
   ECOFLIGHT_PLANT_BIN="$<TARGET_FILE:ecoflight-plant>"

@@ -22,7 +22,7 @@ gtest_discover_tests(ecoflight_trajopt_service_tests DISCOVERY_TIMEOUT 30 PROPER
 
 if(TARGET ecoflight-trajectory-optimizer)
   add_executable(ecoflight_trajopt_service_mp_tests test_service_multiprocess.cpp)
-  target_link_libraries(ecoflight_trajopt_service_mp_tests PRIVATE ecoflight_trajopt_core ecoflight::dds GTest::gtest
+  target_link_libraries(ecoflight_trajopt_service_mp_tests PRIVATE ecoflight_trajopt_core ecoflight::dds ecoflight_strict_gtest_main
                         ecoflight_warnings)
   add_dependencies(ecoflight_trajopt_service_mp_tests ecoflight-trajectory-optimizer ecoflight-plan-client)
   target_compile_definitions(ecoflight_trajopt_service_mp_tests PRIVATE

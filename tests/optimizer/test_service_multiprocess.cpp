@@ -361,14 +361,3 @@ TEST_F(TrajectoryServiceMp, LargeReplyUdpFragmented) {
 }
 
 }  // namespace
-
-// gtest_main, plus: a run whose --gtest_filter selects no test fails (ctest runs one case per filter).
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  const int rc = RUN_ALL_TESTS();
-  if (rc == 0 && !GTEST_FLAG_GET(list_tests) && ::testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
-    std::cerr << "no test matches the filter '" << GTEST_FLAG_GET(filter) << "'\n";
-    return 1;
-  }
-  return rc;
-}

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "dds_convert.hpp"
+#include "problem_flags.hpp"
 #include "ecoflight/config.hpp"
 #include "ecoflight/dds/participant.hpp"
 #include "ecoflight/exit_codes.hpp"
@@ -46,23 +47,14 @@ bool wait_matched(eprosima::fastdds::dds::DataWriter* w, Clock::time_point deadl
 int main(int argc, char** argv) {
   CLI::App app{"Request a minimum-energy trajectory from ecoflight-trajectory-optimizer over DDS and write it as CSV."};
   app.set_version_flag("--version", std::string("ecoflight-plan-client ") + ECOFLIGHT_VERSION);
-  std::string mode = "landing", config_file, x0_text, xf_text, out_csv, incentive = "default";
-  double tf = 22.0, mass = 0.0, takeoff_w0 = 912.32, timeout_s = 120.0, incentive_k = 0.0;
-  int nodes = 0;
+  ProblemFlags flags;
+  std::string config_file, out_csv;
+  double timeout_s = 120.0, incentive_k = 0.0;
   std::uint64_t request_id = 0;
   bool quiet = false;
-  app.add_option("mode", mode, "takeoff (eqs. 30-31), landing (eqs. 32-33) or custom (--x0/--xf)")
-      ->check(CLI::IsMember({"takeoff", "landing", "custom"}));
+  add_problem_flags(app, flags);
   app.add_option("-c,--config", config_file, "ecoflight YAML config file (dds.* for the domain, optimizer.nodes, vehicle)");
-  app.add_option("--tf", tf, "Horizon tf [s]");
-  app.add_option("-N,--nodes", nodes, "Collocation nodes (default: optimizer.nodes)");
-  app.add_option("--incentive", incentive, "Landing incentive of eq. (17): on, off or default (on for landing)")
-      ->check(CLI::IsMember({"on", "off", "default"}));
   app.add_option("--incentive-k", incentive_k, "Incentive decay rate k [1/m^2] (0 = the service's config)");
-  app.add_option("--mass", mass, "Total mass [kg] (0 = the service's config)");
-  app.add_option("--takeoff-motor-speed", takeoff_w0, "Take-off x0 motor speed [rad/s] (paper: 912.32)");
-  app.add_option("--x0", x0_text, "custom: 16 comma-separated initial states");
-  app.add_option("--xf", xf_text, "custom: 16 comma-separated final states ('free' leaves one free)");
   app.add_option("-o,--output", out_csv, "Write the trajectory CSV here");
   app.add_option("--timeout", timeout_s, "Seconds to wait for the service and its reply")->check(CLI::PositiveNumber);
   app.add_option("--request-id", request_id, "Request id (default: from the clock and pid)");
@@ -85,18 +77,8 @@ int main(int argc, char** argv) {
   }
 
   Problem problem;
-  if (mode == "takeoff") problem = paper_takeoff(tf, takeoff_w0);
-  if (mode == "landing") problem = paper_landing(tf, true);
-  if (mode == "custom") {
-    std::string err;
-    if (x0_text.empty() || xf_text.empty()) return fail(exit_code::kUsage, "custom needs --x0 and --xf");
-    if (!parse_state_list(x0_text, problem.x0, err) || !parse_state_list(xf_text, problem.xf, err)) return fail(exit_code::kUsage, err);
-    problem.landing_incentive = false;
-  }
-  problem.tf_s = tf;
-  problem.nodes = nodes > 0 ? nodes : cfg.optimizer.nodes;
-  if (incentive == "on") problem.landing_incentive = true;
-  if (incentive == "off") problem.landing_incentive = false;
+  if (std::string err; !make_problem(flags, cfg.optimizer.nodes, problem, err)) return fail(exit_code::kUsage, err);
+  const double mass = flags.mass_kg;
   if (request_id == 0)
     request_id = (static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()) << 16) ^
                  static_cast<std::uint64_t>(::getpid());
@@ -124,7 +106,7 @@ int main(int argc, char** argv) {
     ecoflight::TrajectoryRequest msg = to_msg(problem, settings.vehicle_id, request_id, mass, incentive_k);
     if (!quiet)
       std::printf("# request %llu: %s, tf = %g s, N = %d, incentive %s, mass %s, vehicle %u, domain %d\n",
-                  static_cast<unsigned long long>(request_id), mode.c_str(), tf, problem.nodes, problem.landing_incentive ? "on" : "off",
+                  static_cast<unsigned long long>(request_id), flags.mode.c_str(), flags.tf_s, problem.nodes, problem.landing_incentive ? "on" : "off",
                   mass > 0 ? (std::to_string(mass) + " kg").c_str() : "service config", settings.vehicle_id, settings.domain_id);
     const auto t_send = Clock::now();
     if (!writer.write(msg)) return fail(exit_code::kDds, "DDS refused the request");

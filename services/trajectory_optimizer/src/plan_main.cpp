@@ -10,29 +10,21 @@
 #include "ecoflight/config.hpp"
 #include "ecoflight/exit_codes.hpp"
 #include "ecoflight/trajopt/trajectory_optimizer.hpp"
-#include "ecoflight/trajopt/trajectory_service.hpp"
+#include "problem_flags.hpp"
 
 int main(int argc, char** argv) {
   using namespace ecoflight;
   using namespace ecoflight::trajopt;
   CLI::App app{"Plan a minimum-energy take-off, landing or custom trajectory (paper eq. 29, Ipopt)."};
   app.set_version_flag("--version", std::string("ecoflight-plan ") + ECOFLIGHT_VERSION);
-  std::string mode = "landing", config_file, x0_text, xf_text, out_csv, warm_csv;
-  double tf = 22.0, mass = 0.0, takeoff_w0 = 912.32, warm_offset = 0.0, resolve_from = -1.0;
-  int nodes = 0, print_level = -1;
+  ProblemFlags flags;
+  std::string config_file, out_csv, warm_csv;
+  double warm_offset = 0.0, resolve_from = -1.0;
+  int print_level = -1;
   bool quiet = false, timing = false, check = false;
-  std::string incentive = "default", tilt, ipopt_opts, guess;
-  app.add_option("mode", mode, "takeoff (eqs. 30-31), landing (eqs. 32-33) or custom (--x0/--xf)")
-      ->check(CLI::IsMember({"takeoff", "landing", "custom"}));
+  std::string tilt, ipopt_opts, guess;
+  add_problem_flags(app, flags);
   app.add_option("-c,--config", config_file, "ecoflight YAML config file (optimizer.* and vehicle keys)");
-  app.add_option("--tf", tf, "Horizon tf [s]");
-  app.add_option("-N,--nodes", nodes, "Collocation nodes (default: optimizer.nodes)");
-  app.add_option("--incentive", incentive, "Landing incentive of eq. (17): on, off or default (on for landing)")
-      ->check(CLI::IsMember({"on", "off", "default"}));
-  app.add_option("--mass", mass, "Total mass [kg]; sets the body mass m1 = mass - m2 - m3 (0 = config)");
-  app.add_option("--takeoff-motor-speed", takeoff_w0, "Take-off x0 motor speed [rad/s] (paper: 912.32)");
-  app.add_option("--x0", x0_text, "custom: 16 comma-separated initial states");
-  app.add_option("--xf", xf_text, "custom: 16 comma-separated final states ('free' leaves one free)");
   app.add_option("--tilt", tilt, "euler_box or total_tilt (default: optimizer.tilt_constraint)")
       ->check(CLI::IsMember({"euler_box", "total_tilt"}));
   app.add_option("--initial-guess", guess, "hover or linear (default: optimizer.initial_guess)")
@@ -57,9 +49,9 @@ int main(int argc, char** argv) {
   Config cfg;
   try {
     cfg = config_file.empty() ? default_config() : load_config_file(config_file);
-    if (mass > 0.0) {
+    if (flags.mass_kg > 0.0) {
       auto& d = cfg.params.drone;
-      d.body.mass_kg = mass - d.battery.mass_kg - d.payload.mass_kg;
+      d.body.mass_kg = flags.mass_kg - d.battery.mass_kg - d.payload.mass_kg;
       if (!(d.body.mass_kg > 0.0)) throw ConfigError("drone.body.mass_kg", "--mass leaves no positive body mass");
     }
     if (!tilt.empty()) cfg.optimizer.tilt_constraint = tilt;
@@ -76,24 +68,11 @@ int main(int argc, char** argv) {
   }
 
   Problem problem;
-  if (mode == "takeoff") problem = paper_takeoff(tf, takeoff_w0);
-  if (mode == "landing") problem = paper_landing(tf, true);
-  if (mode == "custom") {
-    std::string err;
-    if (x0_text.empty() || xf_text.empty()) {
-      std::cerr << "ecoflight-plan: custom needs --x0 and --xf\n";
-      return exit_code::kUsage;
-    }
-    if (!parse_state_list(x0_text, problem.x0, err) || !parse_state_list(xf_text, problem.xf, err)) {
-      std::cerr << "ecoflight-plan: " << err << "\n";
-      return exit_code::kUsage;
-    }
-    problem.landing_incentive = false;
+  // nodes stays 0 without -N: the optimizer then uses optimizer.nodes.
+  if (std::string err; !make_problem(flags, 0, problem, err)) {
+    std::cerr << "ecoflight-plan: " << err << "\n";
+    return exit_code::kUsage;
   }
-  problem.tf_s = tf;
-  problem.nodes = nodes;
-  if (incentive == "on") problem.landing_incentive = true;
-  if (incentive == "off") problem.landing_incentive = false;
 
   try {
     const Vehicle vehicle = Vehicle::from(cfg.params);
@@ -107,7 +86,7 @@ int main(int argc, char** argv) {
       warm.multipliers = false;  // a CSV carries no multipliers
     }
     std::printf("# %s: tf = %g s, N = %d, incentive %s, mass %.4f kg (hover %.2f rad/s), tilt %s, guess %s%s\n",
-                mode.c_str(), tf, nodes > 0 ? nodes : cfg.optimizer.nodes, problem.landing_incentive ? "on" : "off",
+                flags.mode.c_str(), flags.tf_s, flags.nodes > 0 ? flags.nodes : cfg.optimizer.nodes, problem.landing_incentive ? "on" : "off",
                 vehicle.d.mass_kg, vehicle.d.hover_speed_radps, cfg.optimizer.tilt_constraint.c_str(),
                 cfg.optimizer.initial_guess.c_str(), warm_csv.empty() ? "" : " (warm start from CSV)");
     ProgressCallback progress;
@@ -122,7 +101,7 @@ int main(int argc, char** argv) {
     const Solution s = opt.solve(problem, warm, progress);
     std::printf("status: %s\niterations: %d\nenergy_J: %.6f\nsolve_time_s: %.3f\nmax_defect: %.3e\n",
                 s.status_text.c_str(), s.iterations, s.energy_J, s.solve_time_s, s.max_defect);
-    if (mode == "landing" || problem.landing_incentive) {
+    if (flags.mode == "landing" || problem.landing_incentive) {
       const Eigen::Vector3d dest(problem.xf[sx::X], problem.xf[sx::Y], problem.xf[sx::Z]);
       std::printf("arrival_time_s (within 0.5 m): %.3f\n", arrival_time_s(s, dest, 0.5));
     }

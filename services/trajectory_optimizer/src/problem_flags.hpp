@@ -1,0 +1,58 @@
+// The problem flags that both planners take (ecoflight-plan offline, ecoflight-plan-client over
+// DDS), declared and turned into a Problem in one place.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "ecoflight/trajopt/trajectory_optimizer.hpp"
+#include "ecoflight/trajopt/trajectory_service.hpp"
+
+namespace ecoflight::trajopt {
+
+struct ProblemFlags {
+  std::string mode = "landing";             // takeoff (eqs. 30-31), landing (eqs. 32-33) or custom
+  double tf_s = 22.0;                       // horizon
+  int nodes = 0;                            // 0 = the default the caller passes to make_problem
+  std::string incentive = "default";        // on, off or default (on for landing)
+  double mass_kg = 0.0;                     // total mass; 0 = config
+  double takeoff_motor_speed_radps = 912.32;
+  std::string x0, xf;                       // custom: 16 comma-separated values each
+};
+
+inline void add_problem_flags(CLI::App& app, ProblemFlags& f) {
+  app.add_option("mode", f.mode, "takeoff (eqs. 30-31), landing (eqs. 32-33) or custom (--x0/--xf)")
+      ->check(CLI::IsMember({"takeoff", "landing", "custom"}));
+  app.add_option("--tf", f.tf_s, "Horizon tf [s]");
+  app.add_option("-N,--nodes", f.nodes, "Collocation nodes (default: optimizer.nodes)");
+  app.add_option("--incentive", f.incentive, "Landing incentive of eq. (17): on, off or default (on for landing)")
+      ->check(CLI::IsMember({"on", "off", "default"}));
+  app.add_option("--mass", f.mass_kg, "Total mass [kg]; sets the body mass m1 = mass - m2 - m3 (0 = config)");
+  app.add_option("--takeoff-motor-speed", f.takeoff_motor_speed_radps, "Take-off x0 motor speed [rad/s] (paper: 912.32)");
+  app.add_option("--x0", f.x0, "custom: 16 comma-separated initial states");
+  app.add_option("--xf", f.xf, "custom: 16 comma-separated final states ('free' leaves one free)");
+}
+
+/// The Problem the flags describe; false with `err` set on a usage error. nodes = flags.nodes,
+/// or `default_nodes` when the flag was not given.
+inline bool make_problem(const ProblemFlags& f, int default_nodes, Problem& problem, std::string& err) {
+  problem = Problem{};
+  if (f.mode == "takeoff") problem = paper_takeoff(f.tf_s, f.takeoff_motor_speed_radps);
+  if (f.mode == "landing") problem = paper_landing(f.tf_s, true);
+  if (f.mode == "custom") {
+    if (f.x0.empty() || f.xf.empty()) {
+      err = "custom needs --x0 and --xf";
+      return false;
+    }
+    if (!parse_state_list(f.x0, problem.x0, err) || !parse_state_list(f.xf, problem.xf, err)) return false;
+    problem.landing_incentive = false;
+  }
+  problem.tf_s = f.tf_s;
+  problem.nodes = f.nodes > 0 ? f.nodes : default_nodes;
+  if (f.incentive == "on") problem.landing_incentive = true;
+  if (f.incentive == "off") problem.landing_incentive = false;
+  return true;
+}
+
+}  // namespace ecoflight::trajopt
