@@ -29,7 +29,8 @@ void add_optimizer(SchemaBuilder& b) {
   b.number("optimizer.scaling.objective", EF_FIELD(optimizer.scaling.objective), positive, "1/J", "Scale of the objective (energy)");
   b.number("optimizer.ipopt.tol", EF_FIELD(optimizer.ipopt.tol), positive, "-", "Ipopt tol (paper: 1e-4)");
   b.integer("optimizer.ipopt.max_iter", EF_FIELD(optimizer.ipopt.max_iter), 0, 1000000, "-", "Ipopt max_iter (paper: 5000)");
-  b.text("optimizer.ipopt.linear_solver", EF_FIELD(optimizer.ipopt.linear_solver), "Ipopt linear_solver (Debian's Ipopt has mumps)");
+  b.choice("optimizer.ipopt.linear_solver", EF_FIELD(optimizer.ipopt.linear_solver), {"stagewise", "mumps"},
+           "KKT solver: stagewise (ours: stage-ordered sparse LDL^T, through Ipopt's MA27 slot) or mumps");
   b.integer("optimizer.ipopt.mumps_mem_percent", EF_FIELD(optimizer.ipopt.mumps_mem_percent), 0, 100000, "%",
             "Ipopt mumps_mem_percent (Ipopt's default 1000)");
   b.integer("optimizer.ipopt.mumps_pivot_order", EF_FIELD(optimizer.ipopt.mumps_pivot_order), 0, 7, "-",

@@ -125,7 +125,7 @@ optimizer:
   ipopt:
     tol: 1e-04  # [-] Ipopt tol (paper: 1e-4)
     max_iter: 5000  # [-] Ipopt max_iter (paper: 5000)
-    linear_solver: "mumps"  # [-] Ipopt linear_solver (Debian's Ipopt has mumps)
+    linear_solver: stagewise  # [-] KKT solver: stagewise (ours: stage-ordered sparse LDL^T, through Ipopt's MA27 slot) or mumps
     mumps_mem_percent: 5  # [%] Ipopt mumps_mem_percent (Ipopt's default 1000)
     mumps_pivot_order: 0  # [-] Ipopt mumps_pivot_order: 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 automatic
     hessian_approximation: exact  # [-] Exact Hessian of the Lagrangian or L-BFGS

@@ -6,6 +6,7 @@ add_library(ecoflight_trajopt_core
   src/node_derivatives.cpp
   src/collocation_nlp.cpp
   src/trajectory_optimizer.cpp
+  src/stagewise_ldl.cpp
 )
 add_library(ecoflight::trajopt_core ALIAS ecoflight_trajopt_core)
 target_include_directories(ecoflight_trajopt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -891,19 +891,19 @@ TEST_F(Cosim, CycloneCommand) {
   cyc.kill_and_reap();
   const std::string out = cyc.log();
   std::cout << out;
-  // The test participant sees the Cyclone command and the plant's new set-point too.
+  // The test participant sees the plant's new set-point too. (Not necessarily the command sample
+  // itself: the Cyclone writer is volatile and may publish before our reader has matched it; the
+  // plant's telemetry carries the applied set-point in every later sample.)
   const bool applied = r.obs().wait(10, [](auto& v, auto&) {
-    const auto& c = v[1].commands;
     const auto& p = v[1].plant;
-    return std::any_of(c.begin(), c.end(), [](const auto& x) { return x.airspeed_mps() == 9.5; }) &&
-           std::any_of(p.begin(), p.end(), [](const auto& x) { return x.airspeed_setpoint_mps() == 9.5; });
+    return std::any_of(p.begin(), p.end(), [](const auto& x) { return x.airspeed_setpoint_mps() == 9.5; });
   });
   plant.signal(SIGTERM);
   int rc = -1;
   ASSERT_NO_FATAL_FAILURE(r.wait_exit("plant", 15, &rc));
   ASSERT_TRUE(res.has_value()) << "Cyclone program did not exit within 60 s:\n" << out;
   EXPECT_EQ(*res, 0) << "plant did not take the Cyclone command:\n" << out;
-  EXPECT_TRUE(applied) << "the test participant did not see the 9.5 m/s command and set-point";
+  EXPECT_TRUE(applied) << "the test participant did not see the plant's 9.5 m/s set-point";
   EXPECT_EQ(rc, 0) << plant.log();
 }
 #endif

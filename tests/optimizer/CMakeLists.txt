@@ -6,9 +6,12 @@ add_executable(ecoflight_optimizer_tests
   test_node_derivatives.cpp
   test_trajopt.cpp
   test_cli.cpp
+  test_stagewise_ldl.cpp
 )
 target_link_libraries(ecoflight_optimizer_tests PRIVATE ecoflight_trajopt_core ecoflight::physics GTest::gtest_main
                       ecoflight_warnings)
+# The KKT solver is internal to the optimizer: its tests use its header directly.
+target_include_directories(ecoflight_optimizer_tests PRIVATE ${PROJECT_SOURCE_DIR}/services/trajectory_optimizer/src)
 target_compile_definitions(ecoflight_optimizer_tests PRIVATE ECOFLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            ECOFLIGHT_PLAN_EXE="$<TARGET_FILE:ecoflight-plan>")
 add_dependencies(ecoflight_optimizer_tests ecoflight-plan)

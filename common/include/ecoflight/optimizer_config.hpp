@@ -24,7 +24,7 @@ struct OptimizerScaling {
 struct OptimizerIpopt {
   double tol = 1e-4;                 // paper: tolerance 1e-4
   int max_iter = 5000;               // paper: at most 5000 iterations
-  std::string linear_solver = "mumps";
+  std::string linear_solver = "stagewise";  // stagewise: stage-ordered LDL^T (stagewise_ldl.hpp); mumps
   int mumps_mem_percent = 5;         // Ipopt default 1000: over-allocation costs system time
   int mumps_pivot_order = 0;         // 0 = AMD (Ipopt default 7 = automatic, picks AMF here: slower)
   std::string hessian_approximation = "exact";

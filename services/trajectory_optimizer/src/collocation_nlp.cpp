@@ -60,6 +60,37 @@ bool CollocationNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Num
   return true;
 }
 
+kkt::OrderingHint CollocationNlp::ordering_hint() {
+  constexpr double kStage = 64.0;  // keys of stage k lie in [64 k, 64 k + 64)
+  std::vector<double> xl(static_cast<std::size_t>(n_)), xu(static_cast<std::size_t>(n_)), gl(static_cast<std::size_t>(m_)),
+      gu(static_cast<std::size_t>(m_));
+  get_bounds_info(n_, xl.data(), xu.data(), m_, gl.data(), gu.data());
+  kkt::OrderingHint h;
+  h.var_key.resize(static_cast<std::size_t>(n_));
+  h.var_fixed.resize(static_cast<std::size_t>(n_));
+  h.var_diagonal.resize(static_cast<std::size_t>(n_));
+  std::vector<char> hess_diag(kNodeVars, 0);
+  for (const auto& [r, c] : st_.hess_pairs)
+    if (r == c) hess_diag[static_cast<std::size_t>(r)] = 1;
+  for (int k = 0; k < N_; ++k)
+    for (int i = 0; i < kNodeVars; ++i) {
+      const auto j = static_cast<std::size_t>(k * kNodeVars + i);
+      h.var_key[j] = kStage * k + i;
+      h.var_fixed[j] = xl[j] == xu[j] ? 1 : 0;
+      h.var_diagonal[j] = (hess_diag[static_cast<std::size_t>(i)] || xl[j] > -kInf || xu[j] < kInf) ? 1 : 0;
+    }
+  h.con_key.resize(static_cast<std::size_t>(m_));
+  h.con_equality.resize(static_cast<std::size_t>(m_));
+  for (int r = 0; r < m_; ++r) {
+    const auto j = static_cast<std::size_t>(r);
+    const int defects = (N_ - 1) * sx::kSize;
+    h.con_key[j] = r < defects ? kStage * (r / sx::kSize) + kNodeVars + 1 + (r % sx::kSize)
+                               : kStage * (r - defects) + kNodeVars + 0.5;  // tilt of node r - defects
+    h.con_equality[j] = gl[j] == gu[j] ? 1 : 0;
+  }
+  return h;
+}
+
 std::vector<double> CollocationNlp::initial_guess() const {
   std::vector<double> x(static_cast<std::size_t>(n_), 0.0);
   const auto& p = s_.problem;

@@ -7,6 +7,7 @@
 
 #include "ecoflight/trajopt/node_derivatives.hpp"
 #include "ecoflight/trajopt/trajectory_optimizer.hpp"
+#include "stagewise_ldl.hpp"
 
 namespace ecoflight::trajopt {
 
@@ -57,6 +58,9 @@ class CollocationNlp : public Ipopt::TNLP {
   Solution result;
   int num_vars() const { return n_; }
   int num_cons() const { return m_; }
+  /// Stage-wise elimination order of the KKT rows for the stagewise solver: node k's variables,
+  /// then node k's tilt constraint (total_tilt), then the defects of interval k.
+  kkt::OrderingHint ordering_hint();
   /// The initial guess (primal) this NLP starts from.
   std::vector<double> initial_guess() const;
 

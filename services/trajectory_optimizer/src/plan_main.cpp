@@ -22,11 +22,13 @@ int main(int argc, char** argv) {
   double warm_offset = 0.0, resolve_from = -1.0;
   int print_level = -1;
   bool quiet = false, timing = false, check = false;
-  std::string tilt, ipopt_opts, guess;
+  std::string tilt, ipopt_opts, guess, linear_solver;
   add_problem_flags(app, flags);
   app.add_option("-c,--config", config_file, "ecoflight YAML config file (optimizer.* and vehicle keys)");
   app.add_option("--tilt", tilt, "euler_box or total_tilt (default: optimizer.tilt_constraint)")
       ->check(CLI::IsMember({"euler_box", "total_tilt"}));
+  app.add_option("--linear-solver", linear_solver, "KKT solver: stagewise or mumps (default: optimizer.ipopt.linear_solver)")
+      ->check(CLI::IsMember({"stagewise", "mumps"}));
   app.add_option("--initial-guess", guess, "hover or linear (default: optimizer.initial_guess)")
       ->check(CLI::IsMember({"hover", "linear"}));
   app.add_option("--ipopt", ipopt_opts, "Extra Ipopt options 'name=value;name=value' (appended to the config's)");
@@ -56,6 +58,7 @@ int main(int argc, char** argv) {
     }
     if (!tilt.empty()) cfg.optimizer.tilt_constraint = tilt;
     if (!guess.empty()) cfg.optimizer.initial_guess = guess;
+    if (!linear_solver.empty()) cfg.optimizer.ipopt.linear_solver = linear_solver;
     if (print_level >= 0) cfg.optimizer.ipopt.print_level = print_level;
     if (timing) {
       cfg.optimizer.ipopt.print_timing_statistics = true;
@@ -85,10 +88,10 @@ int main(int argc, char** argv) {
       warm.time_offset_s = warm_offset;
       warm.multipliers = false;  // a CSV carries no multipliers
     }
-    std::printf("# %s: tf = %g s, N = %d, incentive %s, mass %.4f kg (hover %.2f rad/s), tilt %s, guess %s%s\n",
+    std::printf("# %s: tf = %g s, N = %d, incentive %s, mass %.4f kg (hover %.2f rad/s), tilt %s, guess %s, KKT %s%s\n",
                 flags.mode.c_str(), flags.tf_s, flags.nodes > 0 ? flags.nodes : cfg.optimizer.nodes, problem.landing_incentive ? "on" : "off",
                 vehicle.d.mass_kg, vehicle.d.hover_speed_radps, cfg.optimizer.tilt_constraint.c_str(),
-                cfg.optimizer.initial_guess.c_str(), warm_csv.empty() ? "" : " (warm start from CSV)");
+                cfg.optimizer.initial_guess.c_str(), cfg.optimizer.ipopt.linear_solver.c_str(), warm_csv.empty() ? "" : " (warm start from CSV)");
     ProgressCallback progress;
     if (!quiet) {
       std::printf("%5s %16s %10s %10s %9s\n", "iter", "objective_J", "inf_pr", "inf_du", "lg(mu)");

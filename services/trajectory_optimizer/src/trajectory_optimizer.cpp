@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "collocation_nlp.hpp"
+#include "stagewise_ldl.hpp"
 #include "ecoflight/config.hpp"
 #include "ecoflight/integrator.hpp"
 
@@ -140,7 +141,16 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_app(const OptimizerConfig& c, bool
   o->SetIntegerValue("print_level", c.ipopt.print_level);
   o->SetNumericValue("tol", c.ipopt.tol);
   o->SetIntegerValue("max_iter", c.ipopt.max_iter);
-  o->SetStringValue("linear_solver", c.ipopt.linear_solver);
+  if (c.ipopt.linear_solver == "stagewise") {
+    // Our stage-ordered LDL^T, handed to Ipopt through its MA27 entry points (stagewise_ldl.hpp).
+    kkt::install_as_ma27();
+    o->SetStringValue("linear_solver", "ma27");
+    o->SetStringValue("linear_system_scaling", "none");  // no MC19 here; the user scaling applies
+    o->SetNumericValue("ma27_la_init_factor", 1.0);       // the analysis reports exact sizes
+    o->SetNumericValue("ma27_liw_init_factor", 1.0);
+  } else {
+    o->SetStringValue("linear_solver", c.ipopt.linear_solver);
+  }
   o->SetIntegerValue("mumps_mem_percent", c.ipopt.mumps_mem_percent);
   o->SetIntegerValue("mumps_pivot_order", c.ipopt.mumps_pivot_order);
   o->SetStringValue("hessian_approximation", c.ipopt.hessian_approximation);
@@ -263,6 +273,8 @@ Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& war
     app->Options()->SetIntegerValue("file_print_level", 3);
   }
   if (app->Initialize("") != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt initialisation failed");
+  const kkt::OrderingHint hint = nlp->ordering_hint();
+  const kkt::ScopedHint scoped_hint(&hint);
   const auto t0 = std::chrono::steady_clock::now();
   const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
   const auto t1 = std::chrono::steady_clock::now();
