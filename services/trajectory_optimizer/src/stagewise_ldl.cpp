@@ -25,6 +25,7 @@ namespace ecoflight::trajopt::kkt {
 // IW (ints, written by ma27bd, read by ma27cd):
 //   header[8]: magic, key, n, nz, nnz_a, nnz_l, hinted, unused
 //   perm[n] parent[n] lp[n+1] ap[n+1] ai[nnz_a] map[nz] li[nnz_l] flag[n] pattern[n] lnz[n]
+//   rp[n+1] rows[nnz_l]: the pattern of each row of L in the order the numeric phase visits it
 // A (doubles): values[nz] (Ipopt's input, kept) ax[nnz_a] lx[nnz_l] d[n] y[n]
 //   ax is the permuted matrix, upper triangle by columns (column j holds rows i <= j, the
 //   diagonal last); map sends input entry e to its slot in ax (duplicates add up).
@@ -226,7 +227,7 @@ std::vector<int> choose_order(int n, int nz, const int* irn, const int* icn, boo
 
 struct IwView {
   int* hdr;
-  int *perm, *parent, *lp, *ap, *ai, *map, *li, *flag, *pattern, *lnz;
+  int *perm, *parent, *lp, *ap, *ai, *map, *li, *flag, *pattern, *lnz, *rp, *rows;
 };
 IwView iw_view(int* iw, int n, int nz, int nnz_a, long nnz_l) {
   IwView v{};
@@ -241,10 +242,34 @@ IwView iw_view(int* iw, int n, int nz, int nnz_a, long nnz_l) {
   v.li = p, p += nnz_l;
   v.flag = p, p += n;
   v.pattern = p, p += n;
-  v.lnz = p;
+  v.lnz = p, p += n;
+  v.rp = p, p += n + 1;
+  v.rows = p;
   return v;
 }
-long iw_size(int n, int nz, int nnz_a, long nnz_l) { return kIwHeader + 7L * n + 2 + nnz_a + nz + nnz_l; }
+long iw_size(int n, int nz, int nnz_a, long nnz_l) { return kIwHeader + 8L * n + 3 + nnz_a + nz + 2 * nnz_l; }
+
+/// The row patterns of L (value independent): for row k, the columns i < k with l_ki != 0 in the
+/// topological order of the elimination tree, as the up-looking factorisation needs them.
+void row_patterns(int n, const IwView& v) {
+  long q = 0;
+  for (int k = 0; k < n; ++k) {
+    v.rp[k] = static_cast<int>(q);
+    int top = n;
+    v.flag[k] = k;
+    for (int p = v.ap[k]; p < v.ap[k + 1]; ++p) {
+      int i = v.ai[p];
+      int len = 0;
+      for (; v.flag[i] != k; i = v.parent[i]) {
+        v.pattern[len++] = i;
+        v.flag[i] = k;
+      }
+      while (len > 0) v.pattern[--top] = v.pattern[--len];
+    }
+    for (; top < n; ++top) v.rows[q++] = v.pattern[top];
+  }
+  v.rp[n] = static_cast<int>(q);
+}
 long a_size(int n, int nz, int nnz_a, long nnz_l) { return static_cast<long>(nz) + nnz_a + nnz_l + 2L * n; }
 
 }  // namespace
@@ -343,6 +368,7 @@ void ma27bd(int* n_, int* nz_, const int* irn, const int* icn, double* a, int* l
     std::copy(perm, perm + n, v.perm);
     std::vector<int> iperm(static_cast<std::size_t>(n));
     symbolic(n, nz, irn, icn, v.perm, iperm.data(), v.ap, v.ai, v.map, v.parent, v.lp, v.flag, v.lnz, true);
+    row_patterns(n, v);
     v.hdr[0] = kMagic, v.hdr[1] = key, v.hdr[2] = n, v.hdr[3] = nz, v.hdr[4] = nnz_a;
     v.hdr[5] = static_cast<int>(nnz_l), v.hdr[6] = hinted ? 1 : 0;
   }
@@ -362,26 +388,17 @@ void ma27bd(int* n_, int* nz_, const int* irn, const int* icn, double* a, int* l
   bool bad = false;
   for (int k = 0; k < n; ++k) y[k] = 0.0;
   for (int k = 0; k < n && !bad; ++k) {
-    int top = n;
-    v.flag[k] = k;
     v.lnz[k] = 0;
     double rowmax = 0.0;
     for (int p = v.ap[k]; p < v.ap[k + 1]; ++p) {
-      int i = v.ai[p];
-      y[i] += ax[p];
+      y[v.ai[p]] += ax[p];
       rowmax = std::max(rowmax, std::abs(ax[p]));
-      int len = 0;
-      for (; v.flag[i] != k; i = v.parent[i]) {
-        v.pattern[len++] = i;
-        v.flag[i] = k;
-      }
-      while (len > 0) v.pattern[--top] = v.pattern[--len];
     }
     double dk = y[k];
     double size = std::abs(dk);  // |a_kk| + sum |l_ki^2 d_i|: what d_k is the difference of
     y[k] = 0.0;
-    for (; top < n; ++top) {
-      const int i = v.pattern[top];
+    for (int t = v.rp[k]; t < v.rp[k + 1]; ++t) {
+      const int i = v.rows[t];
       const double yi = y[i];
       y[i] = 0.0;
       const int p2 = v.lp[i] + v.lnz[i];
