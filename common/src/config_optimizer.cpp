@@ -38,6 +38,10 @@ void add_optimizer(SchemaBuilder& b) {
   b.choice("optimizer.ipopt.hessian_approximation", EF_FIELD(optimizer.ipopt.hessian_approximation), {"exact", "limited-memory"},
            "Exact Hessian of the Lagrangian or L-BFGS");
   b.choice("optimizer.ipopt.mu_strategy", EF_FIELD(optimizer.ipopt.mu_strategy), {"monotone", "adaptive"}, "Ipopt mu_strategy");
+  b.number("optimizer.ipopt.mu_linear_decrease_factor", EF_FIELD(optimizer.ipopt.mu_linear_decrease_factor), Range{0.0, 1.0, true, true},
+           "-", "Ipopt mu_linear_decrease_factor (Ipopt's default 0.2; 0.1 saves 16 % of the landing's iterations)");
+  b.integer("optimizer.ipopt.min_refinement_steps", EF_FIELD(optimizer.ipopt.min_refinement_steps), 0, 100, "-",
+            "Ipopt min_refinement_steps (Ipopt's default 1; 0: refine only when the residual asks for it)");
   b.integer("optimizer.ipopt.print_level", EF_FIELD(optimizer.ipopt.print_level), 0, 12, "-", "Ipopt print_level (its own console output)");
   b.boolean("optimizer.ipopt.print_timing_statistics", EF_FIELD(optimizer.ipopt.print_timing_statistics),
             "Ipopt print_timing_statistics: where the solve time went (kept in the Solution, printed by ecoflight-plan --timing)");

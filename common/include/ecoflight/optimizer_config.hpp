@@ -29,6 +29,8 @@ struct OptimizerIpopt {
   int mumps_pivot_order = 0;         // 0 = AMD (Ipopt default 7 = automatic, picks AMF here: slower)
   std::string hessian_approximation = "exact";
   std::string mu_strategy = "monotone";
+  double mu_linear_decrease_factor = 0.1;  // Ipopt default 0.2: the landing takes 142 iterations, with 0.1 119
+  int min_refinement_steps = 0;            // Ipopt default 1: one back-solve more per step, not needed here
   int print_level = 0;               // Ipopt's own console output; progress comes from the callback
   bool print_timing_statistics = false;
   std::string options;               // extra "name=value;..." pairs

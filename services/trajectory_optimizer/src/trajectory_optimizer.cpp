@@ -155,6 +155,8 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_app(const OptimizerConfig& c, bool
   o->SetIntegerValue("mumps_pivot_order", c.ipopt.mumps_pivot_order);
   o->SetStringValue("hessian_approximation", c.ipopt.hessian_approximation);
   o->SetStringValue("mu_strategy", c.ipopt.mu_strategy);
+  o->SetNumericValue("mu_linear_decrease_factor", c.ipopt.mu_linear_decrease_factor);
+  o->SetIntegerValue("min_refinement_steps", c.ipopt.min_refinement_steps);
   if (c.scaling.enabled) o->SetStringValue("nlp_scaling_method", "user-scaling");
   if (c.ipopt.print_timing_statistics) o->SetStringValue("print_timing_statistics", "yes");
   if (warm) {
