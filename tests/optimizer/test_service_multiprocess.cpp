@@ -246,6 +246,8 @@ TEST_F(TrajectoryServiceMp, MalformedLandingTakeoffInfeasible) {
     ASSERT_EQ(c.code, 0) << c.out << "\nservice:\n" << svc.log();
     EXPECT_NE(c.out.find("status: OK"), std::string::npos) << c.out;
     EXPECT_NE(c.out.find("request_id: 3001"), std::string::npos) << c.out;
+    // The reply's related_sample_identity is the request sample's identity.
+    EXPECT_NE(c.out.find("correlated_by: request_id+sample_identity"), std::string::npos) << c.out;
     const trajopt::Solution ref = offline(p, 1.631);
     ASSERT_TRUE(ref.success) << ref.status_text;
     const auto pos = c.out.find("energy_J: ");
@@ -288,6 +290,15 @@ TEST_F(TrajectoryServiceMp, MalformedLandingTakeoffInfeasible) {
     const ClientRun c = client({"landing", "-N", "2", "--request-id", "5001", "--timeout", "30", "-q"}, "client_invalid", 60);
     EXPECT_EQ(c.code, 21) << c.out;
     EXPECT_NE(c.out.find("nodes must be in [3, 20000], got 2"), std::string::npos) << c.out;
+  }
+
+  // 6. The same request id again (3001, whose take-off reply is still latched on the reply topic):
+  //    the sample identity tells the two apart, so this client gets its own N = 20 landing.
+  {
+    const ClientRun c = client({"landing", "-N", "20", "--request-id", "3001", "--timeout", "60", "-q"}, "client_same_id", 90);
+    EXPECT_EQ(c.code, 0) << c.out;
+    EXPECT_NE(c.out.find("nodes: 20"), std::string::npos) << c.out;
+    EXPECT_NE(c.out.find("correlated_by: request_id+sample_identity"), std::string::npos) << c.out;
   }
 
   // Progress reached the status topic, and SIGTERM stops the service cleanly.

@@ -87,13 +87,31 @@ int main(int argc, char** argv) {
     edds::Participant participant(settings, "ecoflight-plan-client");
     std::mutex m;
     std::condition_variable cv;
+    // Replies carrying our request_id, with the identity of the request they answer. Ours is the
+    // one whose related_sample_identity is our request sample's identity; a service that does not
+    // set it (unknown identity) is matched by request_id alone.
+    using eprosima::fastrtps::rtps::SampleIdentity;
+    std::vector<std::pair<ServiceReply, SampleIdentity>> candidates;
+    std::optional<SampleIdentity> sent;  // set once the request is written
     std::optional<ServiceReply> reply;
+    bool by_identity = false;
+    auto pick = [&] {
+      if (!sent) return false;
+      for (const auto& [rep, rel] : candidates)
+        if (rel == *sent || rel == SampleIdentity::unknown()) {
+          reply = rep;
+          by_identity = rel == *sent;
+          return true;
+        }
+      return false;
+    };
     edds::ReaderScope scope(participant);
-    participant.reader<ecoflight::TrajectoryReplyPubSubType>(
-        edds::topic::kTrajectoryReply, edds::QosClass::Latched, [&](const ecoflight::TrajectoryReply& r) {
-          if (r.request_id() != request_id) return;  // another client's reply (or the latched previous one)
+    participant.reader_with_info<ecoflight::TrajectoryReplyPubSubType>(
+        edds::topic::kTrajectoryReply, edds::QosClass::Latched,
+        [&](const ecoflight::TrajectoryReply& r, const eprosima::fastdds::dds::SampleInfo& info) {
+          if (r.request_id() != request_id) return;  // another client's reply
           std::lock_guard lock(m);
-          reply = from_msg(r);
+          candidates.emplace_back(from_msg(r), info.related_sample_identity);
           cv.notify_all();
         });
     auto writer = participant.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
@@ -109,19 +127,21 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(request_id), flags.mode.c_str(), flags.tf_s, problem.nodes, problem.landing_incentive ? "on" : "off",
                   mass > 0 ? (std::to_string(mass) + " kg").c_str() : "service config", settings.vehicle_id, settings.domain_id);
     const auto t_send = Clock::now();
-    if (!writer.write(msg)) return fail(exit_code::kDds, "DDS refused the request");
+    eprosima::fastrtps::rtps::WriteParams params;
+    if (!writer.write(msg, params)) return fail(exit_code::kDds, "DDS refused the request");
     {
       std::unique_lock lock(m);
-      if (!cv.wait_until(lock, deadline, [&] { return reply.has_value(); }))
+      sent = params.sample_identity();
+      if (!cv.wait_until(lock, deadline, pick))
         return fail(exit_code::kTrajectoryTimeout,
                     "no reply to request " + std::to_string(request_id) + " within " + std::to_string(timeout_s) + " s");
     }
     const double round_trip = std::chrono::duration<double>(Clock::now() - t_send).count();
     participant.delete_readers();
     const ServiceReply& r = *reply;
-    std::printf("request_id: %llu\nstatus: %s\nreason: %s\niterations: %u\nenergy_J: %.6f\nsolve_time_s: %.3f\nround_trip_s: %.3f\nnodes: %zu\n",
-                static_cast<unsigned long long>(r.request_id), to_string(r.status), r.reason.c_str(), r.iterations, r.energy_J,
-                r.solve_time_s, round_trip, r.node_times_s.size());
+    std::printf("request_id: %llu\ncorrelated_by: %s\nstatus: %s\nreason: %s\niterations: %u\nenergy_J: %.6f\nsolve_time_s: %.3f\nround_trip_s: %.3f\nnodes: %zu\n",
+                static_cast<unsigned long long>(r.request_id), by_identity ? "request_id+sample_identity" : "request_id",
+                to_string(r.status), r.reason.c_str(), r.iterations, r.energy_J, r.solve_time_s, round_trip, r.node_times_s.size());
     if (!out_csv.empty() && !r.node_times_s.empty()) {
       Config c = cfg;
       if (mass > 0.0) {

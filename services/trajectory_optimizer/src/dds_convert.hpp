@@ -2,10 +2,37 @@
 #pragma once
 
 #include <ecoflight.h>
+#include <fastdds/rtps/common/SampleIdentity.h>
+
+#include <cstring>
 
 #include "ecoflight/trajopt/trajectory_service.hpp"
 
 namespace ecoflight::trajopt {
+
+/// A DDS SampleIdentity (writer GUID, sequence number) as the core's opaque 24-byte token.
+inline std::array<std::uint8_t, 24> to_token(const eprosima::fastrtps::rtps::SampleIdentity& id) {
+  std::array<std::uint8_t, 24> t{};
+  std::memcpy(t.data(), id.writer_guid().guidPrefix.value, 12);
+  std::memcpy(t.data() + 12, id.writer_guid().entityId.value, 4);
+  const std::int32_t high = id.sequence_number().high;
+  const std::uint32_t low = id.sequence_number().low;
+  std::memcpy(t.data() + 16, &high, 4);
+  std::memcpy(t.data() + 20, &low, 4);
+  return t;
+}
+inline eprosima::fastrtps::rtps::SampleIdentity from_token(const std::array<std::uint8_t, 24>& t) {
+  eprosima::fastrtps::rtps::SampleIdentity id;
+  std::memcpy(id.writer_guid().guidPrefix.value, t.data(), 12);
+  std::memcpy(id.writer_guid().entityId.value, t.data() + 12, 4);
+  std::int32_t high = 0;
+  std::uint32_t low = 0;
+  std::memcpy(&high, t.data() + 16, 4);
+  std::memcpy(&low, t.data() + 20, 4);
+  id.sequence_number().high = high;
+  id.sequence_number().low = low;
+  return id;
+}
 
 inline ServiceRequest from_msg(const ecoflight::TrajectoryRequest& m) {
   ServiceRequest r;

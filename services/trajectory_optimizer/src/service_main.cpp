@@ -44,7 +44,11 @@ int run(edds::ServiceContext& ctx) {
     else
       spdlog::info("request {} (vehicle {}): {} ({}), energy {:.3f} J, {} iterations, solve {:.3f} s, {} nodes", r.request_id,
                    r.vehicle_id, to_string(r.status), r.reason, r.energy_J, r.iterations, r.solve_time_s, r.node_times_s.size());
-    if (!writer.write(msg)) {
+    // Correlated by request_id and, for DDS clients, by sample identity: the reply's
+    // related_sample_identity is the request sample's identity.
+    eprosima::fastrtps::rtps::WriteParams params;
+    if (r.has_correlation_token) params.related_sample_identity(from_token(r.correlation_token));
+    if (!writer.write(msg, params)) {
       spdlog::error("DDS refused the reply to request {} ({} nodes)", r.request_id, r.node_times_s.size());
       return;
     }
@@ -79,10 +83,13 @@ int run(edds::ServiceContext& ctx) {
   RequestQueue queue(service, on_reply, on_progress, on_state, g_queue_capacity);
 
   edds::ReaderScope reader_scope(ctx.participant);  // the reader goes before the queue it feeds
-  ctx.participant.reader<ecoflight::TrajectoryRequestPubSubType>(
-      edds::topic::kTrajectoryRequest, edds::QosClass::Command, [&](const ecoflight::TrajectoryRequest& m) {
+  ctx.participant.reader_with_info<ecoflight::TrajectoryRequestPubSubType>(
+      edds::topic::kTrajectoryRequest, edds::QosClass::Command,
+      [&](const ecoflight::TrajectoryRequest& m, const eprosima::fastdds::dds::SampleInfo& info) {
         try {
           ServiceRequest r = from_msg(m);
+          r.correlation_token = to_token(info.sample_identity);
+          r.has_correlation_token = true;
           spdlog::info("received {}", describe(r));
           queue.submit(std::move(r));
         } catch (const std::exception& e) {  // never let a bad sample take the service down

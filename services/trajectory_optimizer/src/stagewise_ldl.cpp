@@ -433,7 +433,7 @@ void ma27bd(int* n_, int* nz_, const int* irn, const int* icn, double* a, int* l
     for (int k = 0; k < rank; ++k) dmin = std::min(dmin, std::abs(d[k])), dmax = std::max(dmax, std::abs(d[k]));
     double lmax = 0;
     for (long p = 0; p < nnz_l && rank == n; ++p) lmax = std::max(lmax, std::abs(lx[p]));
-    std::fprintf(stderr, "kkt n=%d hinted=%d neg=%d rank=%d |d| in [%.3g, %.3g] max|L|=%.3g\n", n, hinted ? 1 : 0, negatives, rank, dmin, dmax, lmax);
+    std::fprintf(stderr, "kkt nnz_l=%ld n=%d hinted=%d neg=%d rank=%d |d| in [%.3g, %.3g] max|L|=%.3g\n", nnz_l, n, hinted ? 1 : 0, negatives, rank, dmin, dmax, lmax);
   }
   if (bad) {
     info[0] = -5;  // not factorisable (non-finite pivot)

@@ -35,6 +35,8 @@ ServiceReply reply_header(const ServiceRequest& r) {
   out.sim_time_ns = r.sim_time_ns;
   out.step = r.step;
   out.request_id = r.request_id;
+  out.correlation_token = r.correlation_token;
+  out.has_correlation_token = r.has_correlation_token;
   return out;
 }
 

@@ -12,6 +12,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/common/WriteParams.h>
 
 #include <cstdint>
 #include <functional>
@@ -77,6 +78,9 @@ class Writer {
  public:
   explicit Writer(eprosima::fastdds::dds::DataWriter* w) : w_(w) {}
   bool write(T& sample) { return w_->write(&sample); }
+  /// With write parameters: set related_sample_identity to answer a request; after the call
+  /// params.sample_identity() is the identity DDS gave this sample.
+  bool write(T& sample, eprosima::fastrtps::rtps::WriteParams& params) { return w_->write(&sample, params); }
   /// Blocks until every matched reliable reader acknowledged, at most timeout_s.
   bool wait_for_acks(double timeout_s);
   eprosima::fastdds::dds::DataWriter* raw() const { return w_; }
@@ -90,20 +94,24 @@ template <class T>
 class Reader : public eprosima::fastdds::dds::DataReaderListener {
  public:
   using Callback = std::function<void(const T&)>;
-  Reader(std::optional<std::uint32_t> vehicle, Callback cb) : vehicle_(vehicle), cb_(std::move(cb)) {}
+  /// Also gets the sample's SampleInfo (its identity, related_sample_identity, ...).
+  using InfoCallback = std::function<void(const T&, const eprosima::fastdds::dds::SampleInfo&)>;
+  Reader(std::optional<std::uint32_t> vehicle, Callback cb)
+      : vehicle_(vehicle), cb_([f = std::move(cb)](const T& s, const eprosima::fastdds::dds::SampleInfo&) { f(s); }) {}
+  Reader(std::optional<std::uint32_t> vehicle, InfoCallback cb) : vehicle_(vehicle), cb_(std::move(cb)) {}
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     T sample;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       if (vehicle_ && sample.vehicle_id() != *vehicle_) continue;
-      cb_(sample);
+      cb_(sample, info);
     }
   }
 
  private:
   std::optional<std::uint32_t> vehicle_;
-  Callback cb_;
+  InfoCallback cb_;
 };
 
 /// One DomainParticipant with one publisher and one subscriber; owns every topic, reader and writer.
@@ -132,9 +140,25 @@ class Participant {
   template <class PST>
   void reader(const std::string& suffix, QosClass qos, typename Reader<typename PST::type>::Callback cb,
               int instances_per_vehicle = 1, bool all_vehicles = false, int depth = 0) {
+    add_reader<PST>(suffix, qos, std::make_unique<Reader<typename PST::type>>(vehicle_filter(all_vehicles), std::move(cb)),
+                    instances_per_vehicle, depth);
+  }
+  /// The same, with each sample's SampleInfo (request/reply correlation by sample identity).
+  template <class PST>
+  void reader_with_info(const std::string& suffix, QosClass qos, typename Reader<typename PST::type>::InfoCallback cb,
+                        int instances_per_vehicle = 1, bool all_vehicles = false, int depth = 0) {
+    add_reader<PST>(suffix, qos, std::make_unique<Reader<typename PST::type>>(vehicle_filter(all_vehicles), std::move(cb)),
+                    instances_per_vehicle, depth);
+  }
+
+ private:
+  std::optional<std::uint32_t> vehicle_filter(bool all_vehicles) const {
+    return all_vehicles ? std::nullopt : std::optional<std::uint32_t>(settings_.vehicle_id);
+  }
+  template <class PST>
+  void add_reader(const std::string& suffix, QosClass qos, std::unique_ptr<Reader<typename PST::type>> listener,
+                  int instances_per_vehicle, int depth) {
     auto* t = topic<PST>(suffix);
-    auto listener = std::make_unique<Reader<typename PST::type>>(
-        all_vehicles ? std::nullopt : std::optional<std::uint32_t>(settings_.vehicle_id), std::move(cb));
     auto* r = subscriber_->create_datareader(
         t, reader_qos(subscriber_->get_default_datareader_qos(), qos, settings_.max_vehicles, instances_per_vehicle, depth),
         listener.get());
@@ -142,6 +166,7 @@ class Participant {
     listeners_.push_back(std::move(listener));
   }
 
+ public:
   /// Deletes every reader (and its listener). Call before the state the callbacks use goes away;
   /// ReaderScope does it on scope exit.
   void delete_readers();

@@ -27,6 +27,10 @@ struct ServiceRequest {
   std::int64_t sim_time_ns = 0;
   std::uint64_t step = 0;
   std::uint64_t request_id = 0;
+  /// Opaque to the core, copied into the reply: the transport's identity of the request sample
+  /// (the DDS layer puts the SampleIdentity here and answers with related_sample_identity).
+  std::array<std::uint8_t, 24> correlation_token{};
+  bool has_correlation_token = false;
   std::vector<double> x0;         // 16 states, all fixed
   std::vector<double> xf;         // 16 states; entries with xf_free[i] are ignored
   std::vector<bool> xf_free;      // 16 flags
@@ -48,6 +52,8 @@ struct ServiceReply {
   std::int64_t sim_time_ns = 0;
   std::uint64_t step = 0;
   std::uint64_t request_id = 0;
+  std::array<std::uint8_t, 24> correlation_token{};  // the request's, unchanged
+  bool has_correlation_token = false;
   ReplyStatus status = ReplyStatus::Error;
   std::string reason;        // Ipopt's status text (and context), or the rejection reason
   double energy_J = 0.0;
