@@ -5,6 +5,8 @@ namespace ecoflight::schema {
 
 void add_optimizer(SchemaBuilder& b) {
   b.integer("optimizer.nodes", EF_FIELD(optimizer.nodes), 3, 20000, "-", "Collocation nodes N (paper: 500)");
+  b.integer("optimizer.coarse_nodes", EF_FIELD(optimizer.coarse_nodes), 0, 20000, "-",
+            "0: off; else, when N > 2x this, solve on this many nodes first and start the N-node solve from it (primal and multipliers)");
   b.choice("optimizer.tilt_constraint", EF_FIELD(optimizer.tilt_constraint), {"euler_box", "total_tilt"},
            "euler_box bounds |phi| and |theta| separately (eq. 29); total_tilt bounds acos(cos phi cos theta)");
   b.number("optimizer.max_tilt_rad", EF_FIELD(optimizer.max_tilt_rad), Range{0.0, 1.5, true, false}, "rad",

@@ -106,6 +106,7 @@ cruise_regulator:
   rate_hz: 20  # [Hz] Command rate in sim time (its period must be a multiple of sim.step_ns)
 optimizer:
   nodes: 500  # [-] Collocation nodes N (paper: 500)
+  coarse_nodes: 125  # [-] 0: off; else, when N > 2x this, solve on this many nodes first and start the N-node solve from it (primal and multipliers)
   tilt_constraint: euler_box  # [-] euler_box bounds |phi| and |theta| separately (eq. 29); total_tilt bounds acos(cos phi cos theta)
   max_tilt_rad: 0.3141592653589793  # [rad] Bound of the tilt constraint (paper: pi/10)
   drag: body  # [-] Drag of eqs. (15)-(17): body C_D1 A_1 (literal), all three sections, or none

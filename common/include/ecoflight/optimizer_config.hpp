@@ -38,6 +38,8 @@ struct OptimizerIpopt {
 
 struct OptimizerConfig {
   int nodes = 500;                             // N, collocation nodes (paper: 500)
+  int coarse_nodes = 125;                      // > 0: solve on this many nodes first (when N > 2x this) and
+                                               // start the N-node solve from it; 0: off
   std::string tilt_constraint = "euler_box";   // euler_box: |phi|,|theta| <= max_tilt (eq. 29);
                                                // total_tilt: acos(cos phi cos theta) <= max_tilt
   double max_tilt_rad = 0.31415926535897931;   // pi / 10

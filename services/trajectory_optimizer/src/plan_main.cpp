@@ -104,6 +104,11 @@ int main(int argc, char** argv) {
     const Solution s = opt.solve(problem, warm, progress);
     std::printf("status: %s\niterations: %d\nenergy_J: %.6f\nsolve_time_s: %.3f\nmax_defect: %.3e\n",
                 s.status_text.c_str(), s.iterations, s.energy_J, s.solve_time_s, s.max_defect);
+    if (s.coarse_iterations > 0)
+      std::printf("coarse start%s: N = %d, %d iterations, %.3f s; then N = %d%s: %d iterations, %.3f s\n",
+                  s.coarse_fallback ? " (failed)" : "", cfg.optimizer.coarse_nodes, s.coarse_iterations, s.coarse_solve_time_s,
+                  flags.nodes > 0 ? flags.nodes : cfg.optimizer.nodes, s.coarse_fallback ? " cold" : "", s.iterations - s.coarse_iterations,
+                  s.solve_time_s - s.coarse_solve_time_s);
     if (flags.mode == "landing" || problem.landing_incentive) {
       const Eigen::Vector3d dest(problem.xf[sx::X], problem.xf[sx::Y], problem.xf[sx::Z]);
       std::printf("arrival_time_s (within 0.5 m): %.3f\n", arrival_time_s(s, dest, 0.5));

@@ -263,6 +263,39 @@ void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& 
 
 Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const {
   const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
+  const int Nc = config_.coarse_nodes;
+  if (Nc >= 3 && N > 2 * Nc && !warm.previous) {
+    validate(problem, N, max_speed_, config_);
+    Problem coarse = problem;
+    coarse.nodes = Nc;
+    const Solution c = solve_once(coarse, {}, progress);
+    double spent_s = c.solve_time_s;
+    int spent_it = c.iterations;
+    if (c.success) {
+      Solution fine = solve_once(problem, WarmStart{&c, 0.0, true}, progress);
+      fine.coarse_iterations = c.iterations;
+      fine.coarse_solve_time_s = c.solve_time_s;
+      fine.solve_time_s += c.solve_time_s;
+      fine.iterations += c.iterations;
+      if (fine.success) return fine;
+      spent_s = fine.solve_time_s;
+      spent_it = fine.iterations;
+    }
+    // The coarse problem failed (e.g. infeasible), or the fine one from it: solve the fine one
+    // cold. The time and iterations spent before count in the result.
+    Solution cold = solve_once(problem, warm, progress);
+    cold.coarse_fallback = true;
+    cold.coarse_iterations = spent_it;
+    cold.coarse_solve_time_s = spent_s;
+    cold.solve_time_s += spent_s;
+    cold.iterations += spent_it;
+    return cold;
+  }
+  return solve_once(problem, warm, progress);
+}
+
+Solution TrajectoryOptimizer::solve_once(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const {
+  const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
   validate(problem, N, max_speed_, config_);
   NlpSetup s{model_, power_, dynamics_options(problem), config_, problem, N, max_speed_, hover_speed_, &warm, &progress};
   Ipopt::SmartPtr<CollocationNlp> nlp = new CollocationNlp(s);

@@ -55,9 +55,12 @@ struct Solution {
   int status = -100;           // Ipopt::ApplicationReturnStatus
   std::string status_text;     // e.g. "Solve_Succeeded", "Infeasible_Problem_Detected"
   bool success = false;        // Solve_Succeeded or Solved_To_Acceptable_Level
-  int iterations = 0;
+  int iterations = 0;          // Ipopt iterations, all solves (a coarse start and a cold fallback included)
   double energy_J = 0.0;       // objective at the returned point (trapezoid of eq. 28, all motors)
-  double solve_time_s = 0.0;   // wall time of Ipopt's OptimizeTNLP call
+  double solve_time_s = 0.0;   // wall time of Ipopt's OptimizeTNLP call (both solves with a coarse start)
+  int coarse_iterations = 0;   // of `iterations`, those before the N-node solve (coarse start; 0: none)
+  double coarse_solve_time_s = 0.0;
+  bool coarse_fallback = false;  // the coarse start failed; this is a cold solve (its cost counted above)
   double max_defect = 0.0;     // max |defect| (unscaled) at the returned point
   std::vector<double> t_s;
   std::vector<QuadState<double>> x;
@@ -87,6 +90,8 @@ class TrajectoryOptimizer {
   /// Solves `problem`. Throws std::invalid_argument if the problem is malformed (tf <= 0, N out
   /// of range, non-finite x0, x0/xf outside the bounds); an infeasible problem is a Solution with
   /// success == false and Ipopt's status.
+  /// With optimizer.coarse_nodes > 0 (and no warm start given) the problem is first solved on
+  /// that many nodes and the fine solve starts from it (primal and multipliers).
   Solution solve(const Problem& problem, const WarmStart& warm = {}, const ProgressCallback& progress = {}) const;
 
   /// Runs Ipopt's derivative checker (second order) at the initial guess and returns the number
@@ -103,6 +108,8 @@ class TrajectoryOptimizer {
   DynamicsOptions dynamics_options(const Problem& problem) const;
 
  private:
+  Solution solve_once(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const;
+
   QuadrotorModel model_;
   MotorPowerModel power_;
   OptimizerConfig config_;
