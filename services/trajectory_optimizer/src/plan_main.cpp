@@ -23,12 +23,15 @@ int main(int argc, char** argv) {
   int print_level = -1;
   bool quiet = false, timing = false, check = false;
   std::string tilt, ipopt_opts, guess, linear_solver;
+  int coarse_nodes = -1;
   add_problem_flags(app, flags);
   app.add_option("-c,--config", config_file, "ecoflight YAML config file (optimizer.* and vehicle keys)");
   app.add_option("--tilt", tilt, "euler_box or total_tilt (default: optimizer.tilt_constraint)")
       ->check(CLI::IsMember({"euler_box", "total_tilt"}));
   app.add_option("--linear-solver", linear_solver, "KKT solver: stagewise or mumps (default: optimizer.ipopt.linear_solver)")
       ->check(CLI::IsMember({"stagewise", "mumps"}));
+  app.add_option("--coarse-nodes", coarse_nodes, "Coarse start on this many nodes, 0 = off (default: optimizer.coarse_nodes)")
+      ->check(CLI::Range(0, 20000));
   app.add_option("--initial-guess", guess, "hover or linear (default: optimizer.initial_guess)")
       ->check(CLI::IsMember({"hover", "linear"}));
   app.add_option("--ipopt", ipopt_opts, "Extra Ipopt options 'name=value;name=value' (appended to the config's)");
@@ -59,6 +62,7 @@ int main(int argc, char** argv) {
     if (!tilt.empty()) cfg.optimizer.tilt_constraint = tilt;
     if (!guess.empty()) cfg.optimizer.initial_guess = guess;
     if (!linear_solver.empty()) cfg.optimizer.ipopt.linear_solver = linear_solver;
+    if (coarse_nodes >= 0) cfg.optimizer.coarse_nodes = coarse_nodes;
     if (print_level >= 0) cfg.optimizer.ipopt.print_level = print_level;
     if (timing) {
       cfg.optimizer.ipopt.print_timing_statistics = true;
