@@ -134,7 +134,7 @@ BodyDrag drag_of(const std::string& s) {
 /// would push it 1e-2 into the interior and restart the barrier at mu = 0.1, undoing the warm
 /// start, so keep it where it is and start with a small barrier parameter (the config's
 /// optimizer.ipopt.options still override these).
-Ipopt::SmartPtr<Ipopt::IpoptApplication> make_app(const OptimizerConfig& c, bool warm = false) {
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_app(const OptimizerConfig& c, bool warm = false, double warm_mu_init = 1e-6) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto o = app->Options();
   o->SetStringValue("sb", "yes");  // no banner
@@ -164,7 +164,7 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_app(const OptimizerConfig& c, bool
     for (const char* name : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
                              "warm_start_slack_bound_frac", "warm_start_mult_bound_push"})
       o->SetNumericValue(name, 1e-9);
-    o->SetNumericValue("mu_init", 1e-6);
+    o->SetNumericValue("mu_init", warm_mu_init);
   }
   for (const auto& [name, value] : parse_options(c.ipopt.options))
     if (!set_option(*app, name, value))
@@ -261,6 +261,12 @@ void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& 
 
 }  // namespace
 
+namespace {
+// Barrier parameter for the N-node solve started from the coarse solution: 1e-6 (the re-solve's)
+// left the take-off 57 iterations, 1e-4 34, 1e-2 42 (and the landing 184 instead of 32).
+constexpr double kCoarseStartMuInit = 1e-4;
+}  // namespace
+
 Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const {
   const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
   const int Nc = config_.coarse_nodes;
@@ -272,7 +278,7 @@ Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& war
     double spent_s = c.solve_time_s;
     int spent_it = c.iterations;
     if (c.success) {
-      Solution fine = solve_once(problem, WarmStart{&c, 0.0, true}, progress);
+      Solution fine = solve_once(problem, WarmStart{&c, 0.0, true, kCoarseStartMuInit}, progress);
       fine.coarse_iterations = c.iterations;
       fine.coarse_solve_time_s = c.solve_time_s;
       fine.solve_time_s += c.solve_time_s;
@@ -300,7 +306,7 @@ Solution TrajectoryOptimizer::solve_once(const Problem& problem, const WarmStart
   NlpSetup s{model_, power_, dynamics_options(problem), config_, problem, N, max_speed_, hover_speed_, &warm, &progress};
   Ipopt::SmartPtr<CollocationNlp> nlp = new CollocationNlp(s);
   const bool warm_mult = warm.previous && warm.multipliers && !warm.previous->lambda.empty();
-  auto app = make_app(config_, warm_mult);
+  auto app = make_app(config_, warm_mult, warm.mu_init);
   std::filesystem::path timing_file;
   if (config_.ipopt.print_timing_statistics) {
     timing_file = temp_file("timing");

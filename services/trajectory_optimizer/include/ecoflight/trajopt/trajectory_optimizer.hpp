@@ -80,6 +80,8 @@ struct WarmStart {
   const Solution* previous = nullptr;
   double time_offset_s = 0.0;
   bool multipliers = true;  // also pass its multipliers (Ipopt warm_start_init_point)
+  double mu_init = 1e-6;    // barrier parameter to restart from (with multipliers; Ipopt's 0.1 would undo
+                            // the warm start). The coarse start uses 1e-4: its point is not optimal on N nodes.
 };
 
 class TrajectoryOptimizer {
