@@ -186,6 +186,42 @@ TEST(TrajoptLanding, Fig10IncentiveMakesEnergyIndependentOfTf) {
 
 // ---------------------------------------------------------------- interface
 
+TEST(TrajoptCoarseStart, StartsTheFineSolveFromACoarseOneAndFindsTheSameLanding) {
+  // optimizer.coarse_nodes: 30 coarse nodes for an 80-node landing. Same local optimum as the
+  // cold 80-node solve (0.5 %), iterations counted over both solves, fewer fine ones than cold.
+  OptimizerConfig coarse = config(), cold = config();
+  coarse.coarse_nodes = 30;
+  cold.coarse_nodes = 0;
+  Problem p = paper_landing(22.0, true);
+  p.nodes = 80;
+  const Solution a = TrajectoryOptimizer(kPaper, coarse).solve(p);
+  const Solution b = TrajectoryOptimizer(kPaper, cold).solve(p);
+  ASSERT_TRUE(a.success) << a.status_text;
+  ASSERT_TRUE(b.success) << b.status_text;
+  EXPECT_FALSE(a.coarse_fallback);
+  EXPECT_GT(a.coarse_iterations, 0);
+  EXPECT_EQ(b.coarse_iterations, 0);
+  EXPECT_LT(a.iterations - a.coarse_iterations, b.iterations) << "fine " << a.iterations - a.coarse_iterations << " cold " << b.iterations;
+  EXPECT_NEAR(a.energy_J, b.energy_J, 5e-3 * b.energy_J);
+  EXPECT_EQ(a.t_s.size(), 80u);
+}
+
+TEST(TrajoptCoarseStart, AnInfeasibleCoarseProblemFallsBackToTheColdSolve) {
+  // The take-off as printed is infeasible on any grid: the coarse solve fails, the fine one runs
+  // cold, and the result counts both (status of the fine solve).
+  OptimizerConfig c = config();
+  c.coarse_nodes = 20;
+  Problem p = paper_takeoff(22.0);
+  p.nodes = 60;
+  const Solution s = TrajectoryOptimizer(kPaper, c).solve(p);
+  EXPECT_FALSE(s.success);
+  EXPECT_EQ(s.status_text, "Infeasible_Problem_Detected");
+  EXPECT_TRUE(s.coarse_fallback);
+  EXPECT_GT(s.coarse_iterations, 0);
+  EXPECT_GT(s.iterations, s.coarse_iterations);
+  EXPECT_GT(s.solve_time_s, s.coarse_solve_time_s);
+}
+
 TEST(TrajoptInterface, RejectsMalformedProblems) {
   const TrajectoryOptimizer opt(kPaper, config());
   Problem p = paper_landing();
