@@ -136,10 +136,13 @@ TEST(StagewiseLdl, SolvesAnIndefiniteKktSystemWithTheRightInertiaWithoutAHint) {
 
 TEST(StagewiseLdl, WithoutRegularisationMinimumDegreeMayMeetAZeroPivotAndSaysSo) {
   const Triplets t = chain_kkt(12, 6, 4, 1, 0.0);
-  const Result r = run(t, Eigen::VectorXd::Ones(t.n));
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(t.n);
+  const Result r = run(t, b);
   // Either it factors (then exactly), or it reports the rank deficiency; never a wrong solve.
   if (r.factor_flag == 0) {
-    EXPECT_EQ(r.negatives, negative_eigenvalues(t.dense()));
+    const Eigen::MatrixXd a = t.dense();
+    EXPECT_EQ(r.negatives, negative_eigenvalues(a));
+    EXPECT_LT((a * r.x - b).norm() / b.norm(), 1e-8);
   } else {
     EXPECT_EQ(r.factor_flag, 3);
   }

@@ -155,8 +155,9 @@ struct Sizes {
   long nnz_l = 0;
 };
 
-/// Symbolic analysis for the ordering `perm` (new -> old): the permuted upper pattern
-/// (ap, ai, map), the elimination tree and the column pointers of L. Work arrays are caller's.
+/// Symbolic analysis for the ordering `perm` (new -> old): the elimination tree and the column
+/// counts of L; with `fill`, also the permuted upper pattern (ap, ai, map) and L's column
+/// pointers (lp). Work arrays are the caller's.
 Sizes symbolic(int n, int nz, const int* irn, const int* icn, const int* perm, int* iperm, int* ap, int* ai, int* map,
                int* parent, int* lp, int* flag, int* lnz, bool fill) {
   for (int k = 0; k < n; ++k) iperm[perm[k]] = k;
@@ -174,30 +175,21 @@ Sizes symbolic(int n, int nz, const int* irn, const int* icn, const int* perm, i
   uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
   Sizes s;
   s.nnz_a = static_cast<int>(uniq.size());
+  std::vector<int> cp(static_cast<std::size_t>(n) + 1, 0);  // column pointers of the permuted upper pattern
+  for (auto v : uniq) ++cp[static_cast<std::size_t>((v >> 32) + 1)];
+  for (int k = 0; k < n; ++k) cp[static_cast<std::size_t>(k + 1)] += cp[static_cast<std::size_t>(k)];
   if (fill) {
-    for (int k = 0; k <= n; ++k) ap[k] = 0;
-    for (std::size_t q = 0; q < uniq.size(); ++q) {
-      ++ap[(uniq[q] >> 32) + 1];
-      ai[q] = static_cast<int>(uniq[q] & 0xffffffff);
-    }
-    for (int k = 0; k < n; ++k) ap[k + 1] += ap[k];
+    std::copy(cp.begin(), cp.end(), ap);
+    for (std::size_t q = 0; q < uniq.size(); ++q) ai[q] = static_cast<int>(uniq[q] & 0xffffffff);
     for (int e = 0; e < nz; ++e)
       map[e] = static_cast<int>(std::lower_bound(uniq.begin(), uniq.end(), entry[static_cast<std::size_t>(e)]) - uniq.begin());
   }
   // Elimination tree and the number of entries in each column of L (row-subtree walk).
-  std::vector<int> cp;
-  if (!fill) {  // ap/ai not stored: build a column view locally
-    cp.assign(static_cast<std::size_t>(n) + 1, 0);
-    for (auto v : uniq) ++cp[static_cast<std::size_t>((v >> 32) + 1)];
-    for (int k = 0; k < n; ++k) cp[static_cast<std::size_t>(k + 1)] += cp[static_cast<std::size_t>(k)];
-  }
   for (int k = 0; k < n; ++k) {
     parent[k] = -1;
     flag[k] = k;
     lnz[k] = 0;
-    const int b = fill ? ap[k] : cp[static_cast<std::size_t>(k)];
-    const int e = fill ? ap[k + 1] : cp[static_cast<std::size_t>(k + 1)];
-    for (int p = b; p < e; ++p) {
+    for (int p = cp[static_cast<std::size_t>(k)]; p < cp[static_cast<std::size_t>(k + 1)]; ++p) {
       int i = static_cast<int>(uniq[static_cast<std::size_t>(p)] & 0xffffffff);
       while (i < k && flag[i] != k) {
         if (parent[i] == -1) parent[i] = k;
@@ -249,10 +241,12 @@ IwView iw_view(int* iw, int n, int nz, int nnz_a, long nnz_l) {
 }
 long iw_size(int n, int nz, int nnz_a, long nnz_l) { return kIwHeader + 8L * n + 3 + nnz_a + nz + 2 * nnz_l; }
 
-/// The row patterns of L (value independent): for row k, the columns i < k with l_ki != 0 in the
-/// topological order of the elimination tree, as the up-looking factorisation needs them.
+/// The structure of L (value independent): for row k, the columns i < k with l_ki != 0 in the
+/// topological order of the elimination tree, as the up-looking factorisation visits them; and
+/// the row indices of each column (li), in the order that factorisation appends them.
 void row_patterns(int n, const IwView& v) {
   long q = 0;
+  for (int k = 0; k < n; ++k) v.lnz[k] = 0;
   for (int k = 0; k < n; ++k) {
     v.rp[k] = static_cast<int>(q);
     int top = n;
@@ -266,7 +260,11 @@ void row_patterns(int n, const IwView& v) {
       }
       while (len > 0) v.pattern[--top] = v.pattern[--len];
     }
-    for (; top < n; ++top) v.rows[q++] = v.pattern[top];
+    for (; top < n; ++top) {
+      const int i = v.pattern[top];
+      v.rows[q++] = i;
+      v.li[v.lp[i] + v.lnz[i]++] = k;
+    }
   }
   v.rp[n] = static_cast<int>(q);
 }
@@ -380,7 +378,8 @@ void ma27bd(int* n_, int* nz_, const int* irn, const int* icn, double* a, int* l
   std::fill(ax, ax + nnz_a, 0.0);
   for (int e = 0; e < nz; ++e) ax[v.map[e]] += vals[e];
 
-  // Up-looking LDL^T: row k of L from a sparse triangular solve along the elimination tree.
+  // Up-looking LDL^T: row k of L from a sparse triangular solve along the elimination tree; lnz
+  // counts the entries of each column computed so far.
   const double tiny = std::max(kTinyPivot, cntl[0] * 1e-5);
   // A pivot that is the difference of terms a billion times larger is cancellation, not data.
   const double cancel = std::max(kCancellation, cntl[0] * 1e-6);
@@ -406,8 +405,7 @@ void ma27bd(int* n_, int* nz_, const int* irn, const int* icn, double* a, int* l
       const double l = yi / d[i];
       dk -= l * yi;
       size += std::abs(l * yi);
-      v.li[p2] = k;
-      lx[p2] = l;
+      lx[p2] = l;  // li[p2] == k: the structure is fixed (row_patterns)
       ++v.lnz[i];
     }
     if (!std::isfinite(dk)) {

@@ -151,6 +151,12 @@ class Participant {
                     instances_per_vehicle, depth);
   }
 
+  /// Deletes every reader (and its listener). Call before the state the callbacks use goes away;
+  /// ReaderScope does it on scope exit.
+  void delete_readers();
+  /// Detaches every listener and deletes all entities (also done by the destructor).
+  void close();
+
  private:
   std::optional<std::uint32_t> vehicle_filter(bool all_vehicles) const {
     return all_vehicles ? std::nullopt : std::optional<std::uint32_t>(settings_.vehicle_id);
@@ -165,15 +171,6 @@ class Participant {
     if (!r) throw DdsError("cannot create a DataReader on topic '" + t->get_name() + "'");
     listeners_.push_back(std::move(listener));
   }
-
- public:
-  /// Deletes every reader (and its listener). Call before the state the callbacks use goes away;
-  /// ReaderScope does it on scope exit.
-  void delete_readers();
-  /// Detaches every listener and deletes all entities (also done by the destructor).
-  void close();
-
- private:
   template <class PST>
   eprosima::fastdds::dds::Topic* topic(const std::string& suffix);
   eprosima::fastdds::dds::Topic* make_topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
