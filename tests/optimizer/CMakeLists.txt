@@ -41,3 +41,8 @@ if(TARGET ecoflight-trajectory-optimizer)
                          SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   endforeach()
 endif()
+
+# Timed CLI (not a test): nnz(L) and factorisation time of the KKT matrix in three row orders
+# (docs/results.md, "The stage-wise KKT solver").
+add_executable(ecoflight_bench_kkt_order ${PROJECT_SOURCE_DIR}/tests/bench/bench_kkt_order.cpp)
+target_link_libraries(ecoflight_bench_kkt_order PRIVATE ecoflight_trajopt_core ecoflight_warnings)

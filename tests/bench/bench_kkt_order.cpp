@@ -1,0 +1,90 @@
+// Timed CLI: how the row order of the collocation KKT matrix decides the fill of its LDL^T factor.
+//
+// Builds the KKT pattern [[H, J^T], [J, -1e-8 I]] of eq. (29) on N nodes from the NLP's per-node
+// structure (trajopt::node_structure), fills it with random quasi-definite values (H diagonally
+// dominant, so any order factors without pivoting) and factors it with Eigen's SimplicialLDLT in
+// three orders: approximate minimum degree (what MUMPS uses here), all variables then all
+// constraints, and stage by stage (node k's 20 variables, then interval k's 16 defects). Prints
+// nnz(L) and the mean numeric factorisation time. Usage: ecoflight_bench_kkt_order [N] [repeats]
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+#include "ecoflight/trajopt/node_derivatives.hpp"
+
+namespace {
+
+using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+constexpr int kVars = ecoflight::trajopt::kNodeVars;  // 20
+constexpr int kDefects = ecoflight::sx::kSize;        // 16
+
+/// The KKT matrix with rows placed by `var(k, i)` and `con(k, i)`.
+template <class VarIndex, class ConIndex>
+SpMat kkt(int N, VarIndex var, ConIndex con) {
+  const auto st = ecoflight::trajopt::node_structure(ecoflight::DynamicsOptions{});
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 0; k < N; ++k) {
+    for (const auto& [r, c] : st.hess_pairs) {
+      const double v = r == c ? 10.0 + u(rng) : 0.1 * u(rng);
+      t.emplace_back(var(k, r), var(k, c), v);
+      if (r != c) t.emplace_back(var(k, c), var(k, r), v);
+    }
+    for (int i = 0; i < kVars; ++i) t.emplace_back(var(k, i), var(k, i), 1.0);
+  }
+  for (int k = 0; k + 1 < N; ++k)
+    for (int i = 0; i < kDefects; ++i) {
+      for (int side = 0; side < 2; ++side)
+        for (int c : st.jac_cols[static_cast<std::size_t>(i)]) {
+          const double v = u(rng) + (c == i ? (side ? 1.0 : -1.0) : 0.0);
+          t.emplace_back(con(k, i), var(k + side, c), v);
+          t.emplace_back(var(k + side, c), con(k, i), v);
+        }
+      t.emplace_back(con(k, i), con(k, i), -1e-8);
+    }
+  const int n = N * kVars + (N - 1) * kDefects;
+  SpMat m(n, n);
+  m.setFromTriplets(t.begin(), t.end());
+  return m;
+}
+
+template <class Ordering>
+void report(const char* name, const SpMat& a, int repeats) {
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Ordering> ldlt;
+  ldlt.analyzePattern(a);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < repeats; ++r) ldlt.factorize(a);
+  const auto t1 = std::chrono::steady_clock::now();
+  const long nnz_l = static_cast<long>(ldlt.matrixL().nestedExpression().nonZeros());
+  const long negative = static_cast<long>((ldlt.vectorD().array() < 0.0).count());
+  std::printf("%-28s nnz(L) %9ld  factorisation %8.2f ms  negative pivots %ld  %s\n", name, nnz_l,
+              std::chrono::duration<double, std::milli>(t1 - t0).count() / repeats, negative,
+              ldlt.info() == Eigen::Success ? "ok" : "FAILED");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int N = argc > 1 ? std::atoi(argv[1]) : 500;
+  const int repeats = argc > 2 ? std::atoi(argv[2]) : 5;
+  if (N < 3 || repeats < 1) {
+    std::fprintf(stderr, "usage: %s [N >= 3] [repeats >= 1]\n", argv[0]);
+    return 2;
+  }
+  const int nv = N * kVars;
+  const SpMat split = kkt(N, [](int k, int i) { return k * kVars + i; }, [nv](int k, int i) { return nv + k * kDefects + i; });
+  const SpMat staged = kkt(N, [](int k, int i) { return k * (kVars + kDefects) + i; },
+                           [](int k, int i) { return k * (kVars + kDefects) + kVars + i; });
+  std::printf("KKT of N = %d nodes: order %ld, %ld non-zeros\n", N, static_cast<long>(split.rows()),
+              static_cast<long>(split.nonZeros()));
+  report<Eigen::AMDOrdering<int>>("minimum degree (AMD)", split, repeats);
+  report<Eigen::NaturalOrdering<int>>("variables, then constraints", split, repeats);
+  report<Eigen::NaturalOrdering<int>>("stage by stage", staged, repeats);
+  return 0;
+}
