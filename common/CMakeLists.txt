@@ -5,6 +5,8 @@ add_library(ecoflight_physics
   src/config_physics.cpp
   src/config_cosim.cpp
   src/config_optimizer.cpp
+  src/config_mission.cpp
+  src/lockstep.cpp
   src/cruise.cpp
   src/integrator.cpp
 )

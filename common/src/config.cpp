@@ -33,6 +33,7 @@ const std::vector<Field>& all_fields() {
     add_physics(b);
     add_cosim(b);
     add_optimizer(b);
+    add_mission(b);
     return b.take();
   }();
   return fields;

@@ -11,12 +11,18 @@ void add_cosim(SchemaBuilder& b) {
   b.number("sim.duration_s", EF_FIELD(cosim.sim.duration_s), non_negative, "s", "Simulated time after which the plant finishes (0 = until signalled)");
   b.number("sim.speed_factor", EF_FIELD(cosim.sim.speed_factor), Range{0.0, 1000.0, true, false}, "-", "Realtime mode: simulated seconds per wall-clock second");
   b.text("sim.lockstep_wait_for", EF_FIELD(cosim.sim.lockstep_wait_for),
-         "Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator)");
+         "Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator, mission)");
   b.number("sim.lockstep_timeout_s", EF_FIELD(cosim.sim.lockstep_timeout_s), positive, "s", "Lockstep: wall time to wait for one step's inputs before failing");
   b.number("sim.startup_timeout_s", EF_FIELD(cosim.sim.startup_timeout_s), positive, "s", "Lockstep: wall time to wait for step 0's inputs (includes discovery)");
   b.integer("sim.startup_min_plant_readers", EF_FIELD(cosim.sim.startup_min_plant_readers), 0, 1000, "-",
             "Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state");
   b.number("sim.lockstep_resend_s", EF_FIELD(cosim.sim.lockstep_resend_s), positive, "s", "Lockstep: re-publish the current plant state this often while waiting");
+  b.number("sim.busy_timeout_s", EF_FIELD(cosim.sim.busy_timeout_s), positive, "s",
+           "Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long");
+  b.number("sim.liveliness_timeout_s", EF_FIELD(cosim.sim.liveliness_timeout_s), positive, "s",
+           "A waited-for participant whose heartbeat is older than this is not working; after sim.lockstep_timeout_s the plant gives up");
+  b.number("sim.realtime_max_lag_s", EF_FIELD(cosim.sim.realtime_max_lag_s), non_negative, "s",
+           "Realtime: behind schedule by more than this, the plant re-anchors its schedule instead of catching up in a burst (0: never)");
   // dds
   b.integer("dds.domain_id", EF_FIELD(cosim.dds.domain_id), 0, 232, "-", "DDS domain id (env ECOFLIGHT_DOMAIN_ID overrides)");
   b.integer("dds.vehicle_id", EF_FIELD(cosim.dds.vehicle_id), 0, 4'294'967'295L, "-", "Vehicle id, the key of every topic (env ECOFLIGHT_VEHICLE_ID overrides)");
@@ -26,18 +32,28 @@ void add_cosim(SchemaBuilder& b) {
   b.choice("dds.log_level", EF_FIELD(cosim.dds.log_level), {"trace", "debug", "info", "warn", "error", "off"},
            "Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)");
   // plant
-  b.choice("plant.initial_mode", EF_FIELD(cosim.plant.initial_mode), {"hold", "cruise", "trajectory", "motor"}, "Flight mode at start");
+  b.choice("plant.initial_mode", EF_FIELD(cosim.plant.initial_mode), {"hold", "cruise", "trajectory", "motor", "idle", "land"},
+           "Flight mode at start (idle: on the ground at the initial position, motors at rest)");
+  b.number("plant.initial_x_m", EF_FIELD(cosim.plant.initial_x_m), Range{}, "m", "Initial position, earth x");
+  b.number("plant.initial_y_m", EF_FIELD(cosim.plant.initial_y_m), Range{}, "m", "Initial position, earth y");
   b.number("plant.initial_airspeed_mps", EF_FIELD(cosim.plant.initial_airspeed_mps), Range{0.0, 40.0}, "m/s", "Cruise: trimmed airspeed at start");
   b.number("plant.altitude_m", EF_FIELD(cosim.plant.altitude_m), non_negative, "m", "Cruise altitude z (eq. 31: 200 m)");
   b.number("plant.heading_rad", EF_FIELD(cosim.plant.heading_rad), Range{-3.2, 3.2}, "rad", "Cruise heading psi (0 = +x)");
   b.choice("plant.drag_model", EF_FIELD(cosim.plant.drag_model), {"body", "all_sections", "none"},
            "Aerodynamic drag of eqs. (15)-(17): body C_D1 A_1 (literal), all three sections, or none");
+  b.boolean("plant.ground_contact", EF_FIELD(cosim.plant.ground_contact),
+            "The ground z = 0 carries the vehicle (the optimizer's smooth support) and stops it inelastically on impact");
   b.boolean("plant.clamp_motor_speed", EF_FIELD(cosim.plant.clamp_motor_speed), "Limit commanded motor speeds to motor.max_speed_radps");
   b.number("plant.cvode_rtol", EF_FIELD(cosim.plant.cvode_rtol), positive, "-", "CVODE relative tolerance");
   b.number("plant.cvode_atol", EF_FIELD(cosim.plant.cvode_atol), positive, "-", "CVODE absolute tolerance (every state and the energy)");
   b.number("plant.cvode_max_step_s", EF_FIELD(cosim.plant.cvode_max_step_s), non_negative, "s", "CVODE maximum internal step (0 = no limit)");
   b.number("plant.controller_rate_hz", EF_FIELD(cosim.plant.controller_rate_hz), Range{0.0, 10000.0, true, false}, "Hz", "Onboard flight controller rate (its period must be a multiple of sim.step_ns)");
   b.number("plant.command_timeout_s", EF_FIELD(cosim.plant.command_timeout_s), positive, "s", "Without airspeed commands for this long (sim time) the plant falls back to hover");
+  b.number("plant.land_touchdown_speed_mps", EF_FIELD(cosim.plant.land_touchdown_speed_mps), positive, "m/s",
+           "Land mode: descent speed at the ground");
+  b.number("plant.land_time_constant_s", EF_FIELD(cosim.plant.land_time_constant_s), positive, "s",
+           "Land mode: the descent speed is touchdown speed + height / this (slows towards the ground)");
+  b.number("plant.land_max_descent_mps", EF_FIELD(cosim.plant.land_max_descent_mps), positive, "m/s", "Land mode: descent speed cap");
   b.number("plant.wind.steady_x_mps", EF_FIELD(cosim.plant.wind.steady_x_mps), Range{}, "m/s", "Steady wind, earth x");
   b.number("plant.wind.steady_y_mps", EF_FIELD(cosim.plant.wind.steady_y_mps), Range{}, "m/s", "Steady wind, earth y");
   b.number("plant.wind.steady_z_mps", EF_FIELD(cosim.plant.wind.steady_z_mps), Range{}, "m/s", "Steady wind, earth z (up)");

@@ -180,5 +180,6 @@ class SchemaBuilder {
 void add_physics(SchemaBuilder& b);
 void add_cosim(SchemaBuilder& b);
 void add_optimizer(SchemaBuilder& b);
+void add_mission(SchemaBuilder& b);
 
 }  // namespace ecoflight::schema

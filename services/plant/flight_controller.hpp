@@ -57,9 +57,20 @@ class FlightController {
   /// Hold/hover at `position` with yaw `heading_rad`.
   ControlOutput hover(const QuadState<double>& x, const Eigen::Vector3d& wind, const Eigen::Vector3d& position,
                       double heading_rad);
-  /// Track a reference state with reference acceleration and motor feed-forward.
+  /// Track a reference state `ref` with its time derivative `ref_dot` and the motor accelerations
+  /// `u_ff` (an optimizer plan, whose dynamics are the plant's). The reference's own thrust (its
+  /// motor speeds along its attitude) and angular accelerations are the feed-forward, so a vehicle
+  /// on the reference reproduces it exactly; position and velocity errors add a force, attitude
+  /// errors a torque. Unlike the other modes the thrust may drop to zero (a planned free fall),
+  /// and a saturating collective gives way to the attitude torques.
   ControlOutput track(const QuadState<double>& x, const Eigen::Vector3d& wind, const QuadState<double>& ref,
-                      const Eigen::Vector3d& ref_accel, const QuadInput<double>& u_ff);
+                      const QuadState<double>& ref_dot, const QuadInput<double>& u_ff);
+  /// Land: hold the horizontal `position` and descend at |z'| = min(max_descent, touchdown + z / tau)
+  /// (m/s), so the descent slows towards the ground and meets it at `touchdown_speed_mps`.
+  ControlOutput land(const QuadState<double>& x, const Eigen::Vector3d& wind, const Eigen::Vector2d& position, double heading_rad,
+                     double touchdown_speed_mps, double time_constant_s, double max_descent_mps);
+  /// Idle on the ground: the motors spin down to rest at the motor loop's rate.
+  ControlOutput spin_down(const QuadState<double>& x) const;
 
   /// Trimmed state for steady level flight at `airspeed_mps` along `heading_rad` at `position`.
   QuadState<double> trim(double airspeed_mps, double heading_rad, const Eigen::Vector3d& position,
@@ -68,6 +79,21 @@ class FlightController {
   /// The inner loops: from a desired kinematic acceleration (earth frame, gravity excluded).
   ControlOutput inner(const QuadState<double>& x, const Eigen::Vector3d& wind, Eigen::Vector3d accel,
                       double heading_rad, const QuadInput<double>& u_ff = QuadInput<double>::Zero());
+
+  /// Feed-forward of the attitude loop: reference body rates and their derivatives (eqs. 18-20's
+  /// phi', theta', psi' and phi'', theta'', psi''), zero outside trajectory tracking.
+  struct AttitudeFeedForward {
+    Eigen::Vector3d rates = Eigen::Vector3d::Zero();
+    Eigen::Vector3d accels = Eigen::Vector3d::Zero();
+  };
+  /// From a desired thrust vector F (earth frame, N) and yaw: attitude set-points, attitude PD
+  /// (plus feed-forward), inversion of eqs. (21)-(23) into motor speed targets, motor loop.
+  /// `min_thrust_N` is the floor of F's vertical component; `attitude_fallback` (roll, pitch) is
+  /// used when F is too small to define a direction. Beyond the motors' thrust, `vertical_priority`
+  /// keeps F's vertical component and shortens the horizontal one, else F keeps its direction.
+  ControlOutput allocate(const QuadState<double>& x, Eigen::Vector3d F, double psi_d, const AttitudeFeedForward& ff,
+                         const QuadInput<double>& u_ff, double min_thrust_N, const Eigen::Vector2d& attitude_fallback,
+                         bool vertical_priority);
 
  private:
   Eigen::Vector3d drag_accel(const Eigen::Vector3d& air_velocity) const;  // deceleration magnitude vector

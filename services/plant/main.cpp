@@ -1,19 +1,17 @@
 // ecoflight-plant: the simulated quadrotor as a DDS participant (docs/cosimulation.md).
-// Thin: DDS wiring and the lockstep/realtime loop; the vehicle itself is PlantCore.
+// Thin: DDS wiring only. The vehicle is PlantCore; the lockstep / real-time loop is
+// ecoflight::lockstep::StepLoop (common/), which unit tests drive without DDS.
 #include <ecoflightPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
-#include <chrono>
-#include <condition_variable>
+#include <cmath>
 #include <deque>
-#include <mutex>
 #include <optional>
-#include <thread>
 #include <vector>
 
 #include "ecoflight/dds/service.hpp"
 #include "ecoflight/exit_codes.hpp"
+#include "ecoflight/lockstep.hpp"
 #include "ecoflight/sim_clock.hpp"
 #include "plant_core.hpp"
 
@@ -21,16 +19,17 @@ namespace {
 
 using namespace ecoflight;
 namespace edds = ::ecoflight::dds;
-using Clock = std::chrono::steady_clock;
 
+/// What the DDS listeners deliver, moved into the core by the loop (under its lock).
 struct Inbox {
-  std::mutex mutex;
-  std::condition_variable cv;
-  LockstepGate gate;
   std::optional<std::pair<double, std::int64_t>> airspeed;  // latest command: airspeed, sim time
-  std::deque<ModeRequest> modes;
+  struct Mode {
+    std::uint64_t step, command_id;
+    ModeRequest request;
+  };
+  std::deque<Mode> modes;
   std::optional<std::array<double, 4>> motor;
-  std::optional<TrajectoryReference> trajectory;
+  std::deque<TrajectoryReference> trajectories;
 };
 
 ecoflight::PlantState to_msg(const PlantSample& s, std::uint32_t vehicle) {
@@ -48,14 +47,23 @@ ecoflight::PlantState to_msg(const PlantSample& s, std::uint32_t vehicle) {
   m.phase(static_cast<ecoflight::FlightPhase>(static_cast<int>(s.phase)));
   m.airspeed_setpoint_mps(s.airspeed_setpoint_mps);
   m.motor_speed_saturated(s.motor_speed_saturated);
+  m.on_ground(s.on_ground);
+  m.trajectory_request_id(s.trajectory_request_id);
+  m.touchdown_count(s.touchdown.count);
+  m.touchdown_time_ns(s.touchdown.sim_time_ns);
+  m.touchdown_vertical_speed_mps(s.touchdown.vertical_speed_mps);
+  m.touchdown_horizontal_speed_mps(s.touchdown.horizontal_speed_mps);
   return m;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
+lockstep::PeerState peer_state(ecoflight::ServiceState s) {
+  switch (s) {
+    case ecoflight::SERVICE_WAITING: return lockstep::PeerState::Busy;
+    case ecoflight::SERVICE_FINISHED: return lockstep::PeerState::Finished;
+    case ecoflight::SERVICE_ERROR:
+    case ecoflight::SERVICE_STOPPED: return lockstep::PeerState::Failed;
+    default: return lockstep::PeerState::Running;
+  }
 }
 
 int run(edds::ServiceContext& ctx) {
@@ -66,48 +74,91 @@ int run(edds::ServiceContext& ctx) {
   const bool lockstep = sim.time_mode == "lockstep";
   const std::uint32_t vid = ctx.participant.settings().vehicle_id;
 
+  auto state_writer = ctx.participant.writer<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry);
+  auto publish = [&] {
+    auto msg = to_msg(core.sample(), vid);
+    if (!state_writer.write(msg)) spdlog::warn("DDS refused plant state of step {}", msg.step());
+  };
+  // Step 0 may also wait for passive subscribers (the recorder), so they see the whole run. Once
+  // that many have matched the condition holds (a reader leaving later, e.g. another vehicle's
+  // recorder at its end, does not take it back).
+  bool readers_reached = sim.startup_min_plant_readers <= 0;
+  auto readers_short = [&]() -> bool {
+    if (readers_reached) return false;
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    state_writer.raw()->get_publication_matched_status(st);
+    readers_reached = st.current_count >= sim.startup_min_plant_readers;
+    return !readers_reached;
+  };
+
   Inbox in;
+  lockstep::Timing timing{sim.lockstep_timeout_s, sim.startup_timeout_s, sim.lockstep_resend_s, sim.busy_timeout_s,
+                          sim.liveliness_timeout_s};
+  lockstep::StepLoop::Hooks hooks;
+  hooks.publish = publish;
+  hooks.apply_inputs = [&] {
+    if (in.airspeed) core.on_airspeed_command(in.airspeed->first, in.airspeed->second), in.airspeed.reset();
+    while (!in.trajectories.empty()) {
+      try {
+        core.on_trajectory(std::move(in.trajectories.front()));
+      } catch (const std::invalid_argument& e) {
+        spdlog::warn("ignoring trajectory reference: {}", e.what());
+      }
+      in.trajectories.pop_front();
+    }
+    while (!in.modes.empty()) core.queue_mode_command(in.modes.front().step, in.modes.front().command_id, in.modes.front().request),
+        in.modes.pop_front();
+    core.apply_due_commands();
+    if (in.motor) core.on_motor_command(*in.motor, core.clock().time_ns()), in.motor.reset();
+  };
+  hooks.extra_missing = [&](std::uint64_t k) {
+    std::vector<std::string> extra;
+    if (auto id = core.awaited_trajectory()) extra.push_back("trajectory reply to request " + std::to_string(*id));
+    if (k == 0 && readers_short())
+      extra.push_back("plant-state readers (want " + std::to_string(sim.startup_min_plant_readers) + ", sim.startup_min_plant_readers)");
+    return extra;
+  };
+  hooks.step = [&](std::uint64_t) {
+    core.step();
+    ctx.heartbeat.progress(core.clock().step(), core.clock().time_ns());
+  };
+  hooks.waiting = [&](bool waiting, const std::string& detail) {
+    ctx.heartbeat.set(waiting ? edds::Heartbeat::State::Waiting : edds::Heartbeat::State::Running, detail);
+  };
+  lockstep::StepLoop loop(timing, lockstep, core.clock().step_ns(), sim.speed_factor, sim.realtime_max_lag_s, hooks);
   if (lockstep) {
     for (const std::string& name : split_list(sim.lockstep_wait_for)) {
-      if (name == "energy_monitor") in.gate.add(name, 1);
+      if (name == "energy_monitor") loop.add_participant(name, 1);
       else if (name == "cruise_regulator")
-        in.gate.add(name, core.clock().steps_per(1.0 / cfg.cosim.cruise_regulator.rate_hz, "cruise_regulator.rate_hz"));
+        loop.add_participant(name, core.clock().steps_per(1.0 / cfg.cosim.cruise_regulator.rate_hz, "cruise_regulator.rate_hz"));
+      else if (name == "mission")
+        loop.add_participant(name, core.clock().steps_per(1.0 / cfg.mission.rate_hz, "mission.rate_hz"));
       else
-        throw ConfigError("sim.lockstep_wait_for", "unknown participant '" + name + "' (known: energy_monitor, cruise_regulator)");
+        throw ConfigError("sim.lockstep_wait_for", "unknown participant '" + name + "' (known: energy_monitor, cruise_regulator, mission)");
     }
   }
 
-  auto state_writer = ctx.participant.writer<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry);
   auto& P = ctx.participant;
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
-  P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
-    {
-      std::lock_guard lock(in.mutex);
-      in.gate.report("energy_monitor", e.step());
-    }
-    in.cv.notify_all();
-  });
+  P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
+                                             [&](const ecoflight::EnergyState& e) { loop.report("energy_monitor", e.step()); });
   P.reader<ecoflight::AirspeedCommandPubSubType>(edds::topic::kAirspeedCommand, edds::QosClass::Command, [&](const ecoflight::AirspeedCommand& c) {
-    {
-      std::lock_guard lock(in.mutex);
-      in.airspeed = std::make_pair(c.airspeed_mps(), c.sim_time_ns());
-      in.gate.report("cruise_regulator", c.step());
-    }
-    in.cv.notify_all();
+    loop.locked([&] { in.airspeed = std::make_pair(c.airspeed_mps(), c.sim_time_ns()); });
+    loop.report("cruise_regulator", c.step());
   });
   P.reader<ecoflight::ModeCommandPubSubType>(edds::topic::kModeCommand, edds::QosClass::Command, [&](const ecoflight::ModeCommand& c) {
     const int mode = static_cast<int>(c.mode()), phase = static_cast<int>(c.phase());
-    if (mode < 0 || mode > 3 || phase < 0 || phase > 3) {
+    if (mode < 0 || mode > static_cast<int>(PlantMode::Land) || phase < 0 || phase > 3) {
       spdlog::warn("ignoring mode command with mode {} / phase {} (step {}): out of range", mode, phase, c.step());
       return;
     }
-    std::lock_guard lock(in.mutex);
-    in.modes.push_back(ModeRequest{static_cast<PlantMode>(mode), static_cast<PlantPhase>(phase), c.altitude_m(),
-                                   c.heading_rad(), c.airspeed_mps()});
+    ModeRequest r{static_cast<PlantMode>(mode), static_cast<PlantPhase>(phase), c.altitude_m(), c.heading_rad(), c.airspeed_mps(),
+                  c.trajectory_request_id(), c.target_x_m(), c.target_y_m()};
+    loop.locked([&] { in.modes.push_back(Inbox::Mode{c.step(), c.command_id(), r}); });
+    loop.report("mission", c.step());
   });
   P.reader<ecoflight::MotorCommandPubSubType>(edds::topic::kMotorCommand, edds::QosClass::Command, [&](const ecoflight::MotorCommand& c) {
-    std::lock_guard lock(in.mutex);
-    in.motor = c.motor_accel_radps2();
+    loop.locked([&] { in.motor = c.motor_accel_radps2(); });
   });
   P.reader<ecoflight::TrajectoryReplyPubSubType>(edds::topic::kTrajectoryReply, edds::QosClass::Latched, [&](const ecoflight::TrajectoryReply& r) {
     if (r.status() != ecoflight::TRAJECTORY_OK) {
@@ -115,129 +166,59 @@ int run(edds::ServiceContext& ctx) {
       return;
     }
     TrajectoryReference ref;
+    ref.request_id = r.request_id();
+    ref.start_time_ns = r.sim_time_ns();
     ref.times_s = r.node_times_s();
     ref.states.assign(r.states().begin(), r.states().end());
     ref.controls.assign(r.controls().begin(), r.controls().end());
-    std::lock_guard lock(in.mutex);
-    in.trajectory = std::move(ref);
+    loop.locked([&] { in.trajectories.push_back(std::move(ref)); });
   });
+  // The heartbeats of the participants the plant waits for: who is working, who ended.
+  P.reader<ecoflight::ServiceStatusPubSubType>(
+      edds::topic::kStatus, edds::QosClass::Latched,
+      [&](const ecoflight::ServiceStatus& s) {
+        const std::string service = s.service().to_string();
+        if (service == "plant" || !loop.waits_for(service)) return;
+        loop.heartbeat(service, peer_state(s.state()), s.detail().to_string());
+      },
+      16);
 
   const std::uint64_t final_step =
       sim.duration_s > 0 ? static_cast<std::uint64_t>(s_to_ns(sim.duration_s) / core.clock().step_ns()) : 0;
-  auto publish = [&] {
-    auto msg = to_msg(core.sample(), vid);
-    if (!state_writer.write(msg)) spdlog::warn("DDS refused plant state of step {}", msg.step());
-  };
-  spdlog::info("{} mode, step {} ns, {} steps{}, initial mode {} at {} m/s, waiting for [{}]", sim.time_mode, sim.step_ns,
-               final_step, final_step ? "" : " (until signalled)", to_string(core.mode()), cfg.cosim.plant.initial_airspeed_mps,
-               lockstep ? sim.lockstep_wait_for : std::string());
+  spdlog::info("{} mode, step {} ns, {} steps{}, initial mode {} at {} m/s, waiting for [{}]", sim.time_mode, sim.step_ns, final_step,
+               final_step ? "" : " (until signalled or a participant finishes)", to_string(core.mode()),
+               cfg.cosim.plant.initial_airspeed_mps, lockstep ? sim.lockstep_wait_for : std::string());
   ctx.heartbeat.set(edds::Heartbeat::State::Running, "");
 
-  std::uint64_t resends = 0;
-  bool waiting = false;  // the heartbeat says SERVICE_WAITING
-  std::vector<double> step_us;
-  step_us.reserve(final_step ? final_step : 100000);
-  const auto wall_start = Clock::now();
-  auto step_start = wall_start;
-  publish();
-  for (;;) {
-    const std::uint64_t k = core.clock().step();
-    if (lockstep) {
-      const double timeout_s = k == 0 ? sim.startup_timeout_s : sim.lockstep_timeout_s;
-      const auto wait_start = Clock::now();
-      const auto resend_every = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sim.lockstep_resend_s));
-      auto next_resend = wait_start + resend_every;
-      // Step 0 may also wait for passive subscribers (the recorder), so they see the whole run.
-      const auto readers_ok = [&] {
-        if (k != 0 || sim.startup_min_plant_readers <= 0) return true;
-        eprosima::fastdds::dds::PublicationMatchedStatus st;
-        state_writer.raw()->get_publication_matched_status(st);
-        return st.current_count >= sim.startup_min_plant_readers;
-      };
-      const auto ready = [&] { return in.gate.ready(k) && readers_ok(); };
-      std::unique_lock lock(in.mutex);
-      while (!ready()) {
-        if (edds::shutdown_requested()) break;
-        // Wakes on every answer (notify) or at the re-send deadline, whichever comes first.
-        in.cv.wait_until(lock, std::min(next_resend, wait_start + std::chrono::duration_cast<Clock::duration>(
-                                                                     std::chrono::duration<double>(timeout_s))));
-        if (ready()) break;
-        const double waited = std::chrono::duration<double>(Clock::now() - wait_start).count();
-        if (waited > timeout_s) {
-          std::string who;
-          for (const auto* p : in.gate.missing(k))
-            who += (who.empty() ? "" : ", ") + p->name + " (last step " + (p->seen ? std::to_string(p->last_step) : "none") + ")";
-          if (!readers_ok())
-            who += fmt::format("{}plant-state readers (want {}, sim.startup_min_plant_readers)", who.empty() ? "" : ", ",
-                               sim.startup_min_plant_readers);
-          const std::string msg = fmt::format("lockstep timeout: no step-{} input from {} within {} s (sim.lockstep_wait_for = '{}')",
-                                              k, who, timeout_s, sim.lockstep_wait_for);
-          spdlog::error("{}", msg);
-          lock.unlock();
-          ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, exit_code::kLockstepTimeout);
-          return exit_code::kLockstepTimeout;
-        }
-        if (Clock::now() < next_resend) continue;  // an answer arrived, but not all: keep waiting
-        next_resend += resend_every;
-        std::string who;
-        for (const auto* p : in.gate.missing(k)) who += (who.empty() ? "" : ", ") + p->name;
-        if (!readers_ok()) who += std::string(who.empty() ? "" : ", ") + "plant-state readers";
-        lock.unlock();
-        if (!waiting) {
-          ctx.heartbeat.set(edds::Heartbeat::State::Waiting, fmt::format("step {}: waiting for {}", k, who));
-          waiting = true;
-        }
-        ++resends;
-        publish();  // best effort: repeat the state the others may have missed
-        lock.lock();
-      }
-      lock.unlock();
-      if (waiting) ctx.heartbeat.set(edds::Heartbeat::State::Running, ""), waiting = false;
-    }
-    if (edds::shutdown_requested()) break;
-    const auto now = Clock::now();
-    if (k > 0 && step_us.size() < 10'000'000)  // bounded for endless real-time runs
-      step_us.push_back(std::chrono::duration<double, std::micro>(now - step_start).count());
-    step_start = now;
-    if (final_step && k >= final_step) break;
-    {
-      std::lock_guard lock(in.mutex);
-      if (in.airspeed) core.on_airspeed_command(in.airspeed->first, in.airspeed->second), in.airspeed.reset();
-      while (!in.modes.empty()) core.on_mode_command(in.modes.front()), in.modes.pop_front();
-      if (in.motor) core.on_motor_command(*in.motor, core.clock().time_ns()), in.motor.reset();
-      if (in.trajectory) {
-        try {
-          core.on_trajectory(std::move(*in.trajectory));
-        } catch (const std::invalid_argument& e) {
-          spdlog::warn("ignoring trajectory reference: {}", e.what());
-        }
-        in.trajectory.reset();
-      }
-    }
-    try {
-      core.step();
-    } catch (const std::runtime_error& e) {
-      const std::string msg = std::string("integration failed: ") + e.what();
-      spdlog::error("{}", msg);
-      ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, exit_code::kSimulation);
-      return exit_code::kSimulation;
-    }
-    ctx.heartbeat.progress(core.clock().step(), core.clock().time_ns());
-    publish();
-    if (!lockstep) {
-      const auto target = wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                                           core.clock().time_s() / sim.speed_factor));
-      std::this_thread::sleep_until(target);
-    }
+  lockstep::StepLoop::Result res;
+  try {
+    res = loop.run(0, final_step, [] { return edds::shutdown_requested(); });
+  } catch (const std::runtime_error& e) {
+    const std::string msg = std::string("integration failed: ") + e.what();
+    spdlog::error("{}", msg);
+    ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, exit_code::kSimulation);
+    return exit_code::kSimulation;
   }
-  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const auto& st = loop.stats();
   const auto s = core.sample();
+  if (res.kind == lockstep::StepLoop::Result::Timeout || res.kind == lockstep::StepLoop::Result::ParticipantFailed) {
+    const int code = res.kind == lockstep::StepLoop::Result::Timeout ? exit_code::kLockstepTimeout : exit_code::kParticipantFailed;
+    const std::string msg = res.kind == lockstep::StepLoop::Result::Timeout
+                                ? res.message + " (sim.lockstep_wait_for = '" + sim.lockstep_wait_for + "')"
+                                : "stopping at step " + std::to_string(res.final_step) + ": " + res.message;
+    spdlog::error("{}", msg);
+    ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, code);
+    return code;
+  }
+  if (res.kind == lockstep::StepLoop::Result::Finished && !res.message.empty()) spdlog::info("run ends at step {}: {}", s.step, res.message);
   spdlog::info("finished at step {} (t = {:.3f} s): airspeed {:.4f} m/s, plant eq28 energy {:.3f} J", s.step, ns_to_s(s.sim_time_ns),
                s.airspeed_mps, s.energy_cvode_eq28_J);
   spdlog::info("throughput: {} steps in {:.3f} s wall = {:.0f} steps/s; step latency p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; "
-               "{} lockstep re-sends",
-               step_us.size(), wall_s, wall_s > 0 ? static_cast<double>(step_us.size()) / wall_s : 0.0, percentile(step_us, 0.5),
-               percentile(step_us, 0.99), step_us.empty() ? 0.0 : *std::max_element(step_us.begin(), step_us.end()), resends);
+               "{} lockstep re-sends{}",
+               st.step_us.size(), st.wall_s, st.wall_s > 0 ? static_cast<double>(st.step_us.size()) / st.wall_s : 0.0, st.p50_us(),
+               st.p99_us(), st.max_us(), st.resends,
+               lockstep ? std::string() : fmt::format("; {} real-time re-anchorings ({:.3f} s behind in all)", loop.pacer().reanchors(),
+                                                      loop.pacer().lag_lost_s()));
   ctx.heartbeat.progress(s.step, s.sim_time_ns);
   return exit_code::kOk;
 }

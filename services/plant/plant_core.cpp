@@ -15,6 +15,8 @@ PlantMode flight_mode_from_string(const std::string& name) {
   if (name == "cruise") return PlantMode::Cruise;
   if (name == "trajectory") return PlantMode::Trajectory;
   if (name == "motor") return PlantMode::Motor;
+  if (name == "idle") return PlantMode::Idle;
+  if (name == "land") return PlantMode::Land;
   throw std::invalid_argument("unknown flight mode '" + name + "'");
 }
 
@@ -24,6 +26,8 @@ const char* to_string(PlantMode m) {
     case PlantMode::Cruise: return "cruise";
     case PlantMode::Trajectory: return "trajectory";
     case PlantMode::Motor: return "motor";
+    case PlantMode::Idle: return "idle";
+    case PlantMode::Land: return "land";
   }
   return "?";
 }
@@ -47,6 +51,7 @@ PlantCore::PlantCore(const Vehicle& vehicle, const CosimConfig& cfg)
       command_timeout_ns_(s_to_ns(cfg.plant.command_timeout_s)) {
   dyn_.drag = drag_from_string(cfg_.drag_model);
   dyn_.wind_mps = wind_.at(0.0);
+  dyn_.ground_contact = cfg_.ground_contact;
   IntegratorTolerances tol;
   tol.relative = cfg_.cvode_rtol;
   tol.absolute = cfg_.cvode_atol;
@@ -58,9 +63,16 @@ PlantCore::PlantCore(const Vehicle& vehicle, const CosimConfig& cfg)
   heading_sp_ = cfg_.heading_rad;
   airspeed_sp_ = cfg_.initial_airspeed_mps;
   const PlantMode initial = flight_mode_from_string(cfg_.initial_mode);
-  const Eigen::Vector3d start(0.0, 0.0, cfg_.altitude_m);
+  const Eigen::Vector3d start(cfg_.initial_x_m, cfg_.initial_y_m, initial == PlantMode::Idle ? 0.0 : cfg_.altitude_m);
   const double v0 = initial == PlantMode::Cruise ? cfg_.initial_airspeed_mps : 0.0;
-  const QuadState<double> x0 = controller_->trim(v0, heading_sp_, start, dyn_.wind_mps);
+  QuadState<double> x0 = controller_->trim(v0, heading_sp_, start, dyn_.wind_mps);
+  if (initial == PlantMode::Idle) {
+    if (!cfg_.ground_contact) throw std::invalid_argument("plant.initial_mode 'idle' starts on the ground and needs plant.ground_contact");
+    x0.segment<3>(sx::VX).setZero();
+    x0[sx::PHI] = x0[sx::THETA] = 0.0;
+    x0.segment<4>(sx::W1).setZero();  // motors at rest
+    on_ground_ = true;
+  }
   if (cfg_.clamp_motor_speed && x0[sx::W1] > vehicle.p.motor.max_speed_radps)
     spdlog::warn("plant: trim at {} m/s needs {:.1f} rad/s per motor, above omega_max {} rad/s (plant.clamp_motor_speed is on)",
                  v0, x0[sx::W1], vehicle.p.motor.max_speed_radps);
@@ -84,7 +96,8 @@ void PlantCore::enter(PlantMode m) {
   const auto& x = integrator_->state();
   mode_ = m;
   controller_->reset_integrators();
-  if (m == PlantMode::Hold) {
+  if (m != PlantMode::Trajectory) traj_.request_id = 0;
+  if (m == PlantMode::Hold || m == PlantMode::Land) {
     hold_position_ = x.segment<3>(sx::X);
     heading_sp_ = x[sx::PSI];
   }
@@ -92,7 +105,24 @@ void PlantCore::enter(PlantMode m) {
     corridor_point_ = Eigen::Vector2d(x[sx::X], x[sx::Y]);
     last_airspeed_cmd_ns_ = clock_.time_ns();
   }
-  if (m == PlantMode::Trajectory) traj_start_ns_ = clock_.time_ns();
+}
+
+bool PlantCore::start_tracking(std::uint64_t request_id) {
+  const TrajectoryReference* found = nullptr;
+  for (auto it = refs_.rbegin(); it != refs_.rend() && !found; ++it)
+    if (request_id == 0 || it->request_id == request_id) found = &*it;
+  if (!found) return false;
+  TrajectoryReference ref = *found;  // refs_ may drop it later; tracking keeps its own copy
+  enter(PlantMode::Trajectory);
+  traj_ = std::move(ref);
+  // A named reference starts at its own time (the request's); "the latest" starts now.
+  traj_start_ns_ = request_id != 0 && traj_.start_time_ns >= 0 ? traj_.start_time_ns : clock_.time_ns();
+  return true;
+}
+
+std::optional<std::uint64_t> PlantCore::awaited_trajectory() const {
+  if (!want_trajectory_ || mode_ == PlantMode::Trajectory || wanted_request_id_ == 0) return std::nullopt;
+  return wanted_request_id_;
 }
 
 void PlantCore::on_airspeed_command(double airspeed_mps, std::int64_t sim_time_ns) {
@@ -113,16 +143,39 @@ void PlantCore::on_mode_command(const ModeRequest& r) {
   altitude_sp_ = r.altitude_m;
   phase_ = r.phase;
   want_trajectory_ = r.mode == PlantMode::Trajectory;
-  if (want_trajectory_ && traj_.times_s.empty()) {
-    spdlog::info("plant: trajectory mode requested; holding until a reference arrives");
-    enter(PlantMode::Hold);
+  wanted_request_id_ = want_trajectory_ ? r.trajectory_request_id : 0;
+  if (want_trajectory_) {
+    if (start_tracking(wanted_request_id_)) return;
+    spdlog::info("plant: trajectory mode requested (reference {}); holding until it arrives", wanted_request_id_);
+    enter(on_ground_ ? PlantMode::Idle : PlantMode::Hold);
     return;
   }
   enter(r.mode);
+  if ((r.mode == PlantMode::Hold || r.mode == PlantMode::Land) && std::isfinite(r.target_x_m) && std::isfinite(r.target_y_m))
+    hold_position_.head<2>() = Eigen::Vector2d(r.target_x_m, r.target_y_m);
   if (r.mode == PlantMode::Cruise) {
     heading_sp_ = r.heading_rad;
     airspeed_sp_ = r.airspeed_mps;
   }
+}
+
+void PlantCore::queue_mode_command(std::uint64_t step, std::uint64_t command_id, const ModeRequest& request) {
+  if (command_id != 0 && command_id == last_command_id_) return;  // a repeat of the desired mode
+  if (command_id != 0) last_command_id_ = command_id;
+  queued_.push_back(QueuedCommand{step, command_id, request});
+}
+
+int PlantCore::apply_due_commands() {
+  int n = 0;
+  while (!queued_.empty() && queued_.front().step <= clock_.step()) {
+    if (queued_.front().step < clock_.step())
+      spdlog::debug("plant: mode command {} for step {} applied late, at step {}", queued_.front().command_id, queued_.front().step,
+                   clock_.step());
+    on_mode_command(queued_.front().request);
+    queued_.pop_front();
+    ++n;
+  }
+  return n;
 }
 
 void PlantCore::on_motor_command(const std::array<double, 4>& a, std::int64_t) {
@@ -142,8 +195,13 @@ void PlantCore::on_trajectory(TrajectoryReference ref) {
                                 std::to_string(ref.controls.size()) + ")");
   for (std::size_t i = 1; i < n; ++i)
     if (!(ref.times_s[i] > ref.times_s[i - 1])) throw std::invalid_argument("trajectory node times must increase");
-  traj_ = std::move(ref);
-  if (want_trajectory_) enter(PlantMode::Trajectory);
+  const std::uint64_t id = ref.request_id;
+  for (auto it = refs_.begin(); it != refs_.end();)  // a repeat (e.g. a latched re-delivery) replaces
+    it = (id != 0 && it->request_id == id) ? refs_.erase(it) : std::next(it);
+  refs_.push_back(std::move(ref));
+  while (refs_.size() > kKeptReferences) refs_.pop_front();
+  if (want_trajectory_ && mode_ != PlantMode::Trajectory && (wanted_request_id_ == 0 || wanted_request_id_ == id))
+    start_tracking(id);
 }
 
 void PlantCore::control() {
@@ -174,17 +232,22 @@ void PlantCore::control() {
       QuadInput<double> uff;
       for (int k = 0; k < 16; ++k) ref[k] = (1 - s) * traj_.states[i - 1][k] + s * traj_.states[i][k];
       for (int k = 0; k < 4; ++k) uff[k] = (1 - s) * traj_.controls[i - 1][k] + s * traj_.controls[i][k];
-      Eigen::Vector3d acc;
-      for (int k = 0; k < 3; ++k) acc[k] = (traj_.states[i][sx::VX + k] - traj_.states[i - 1][sx::VX + k]) / h;
+      QuadState<double> ref_dot;  // the reference is piecewise linear between the nodes
+      for (int k = 0; k < 16; ++k) ref_dot[k] = (traj_.states[i][k] - traj_.states[i - 1][k]) / h;
       if (t >= T.back() - T.front()) {  // past the end: hold the final state
-        acc.setZero();
+        ref_dot.setZero();
         uff.setZero();
       }
-      out = controller_->track(x, wind, ref, acc, uff);
+      out = controller_->track(x, wind, ref, ref_dot, uff);
       break;
     }
     case PlantMode::Motor:
       for (int k = 0; k < 4; ++k) out.u[k] = motor_cmd_[k];
+      break;
+    case PlantMode::Idle: out = controller_->spin_down(x); break;
+    case PlantMode::Land:
+      out = controller_->land(x, wind, hold_position_.head<2>(), heading_sp_, cfg_.land_touchdown_speed_mps, cfg_.land_time_constant_s,
+                              cfg_.land_max_descent_mps);
       break;
   }
   u_ = out.u;
@@ -201,11 +264,43 @@ void PlantCore::step() {
   const auto& x = integrator_->state();
   for (int i = 0; i < sx::kSize; ++i)
     if (!std::isfinite(x[i])) throw std::runtime_error("plant: state " + std::to_string(i) + " is not finite at step " + std::to_string(k + 1));
+  if (cfg_.ground_contact) {
+    if (x[sx::Z] < 0.0) ground_impact();
+    // Resting: on the plane (to within the smooth support's reach) and not moving away from it.
+    on_ground_ = integrator_->state()[sx::Z] <= kOnGroundHeight_m && std::abs(integrator_->state()[sx::VZ]) <= kOnGroundSpeed_mps;
+    if (on_ground_ && mode_ == PlantMode::Land) {
+      spdlog::info("plant: landed at step {} (t = {:.3f} s); motors stopping", clock_.step(), clock_.time_s());
+      enter(PlantMode::Idle);
+    }
+  }
   const Eigen::Vector3d w = wind_.at(clock_.time_s());
   if (w != dyn_.wind_mps) {
     dyn_.wind_mps = w;
     integrator_->set_options(dyn_);
   }
+}
+
+void PlantCore::ground_impact() {
+  QuadState<double> x = integrator_->state();
+  if (on_ground_) {
+    // Resting (the smooth support lets it sink a hair below the plane): back onto the plane.
+    x[sx::Z] = 0.0;
+    x[sx::VZ] = std::max(x[sx::VZ], 0.0);
+  } else {
+    // An impact, inelastic: on the plane, at rest, level (the landing gear), motors unchanged.
+    ++touchdown_.count;
+    touchdown_.sim_time_ns = clock_.time_ns();
+    touchdown_.vertical_speed_mps = -x[sx::VZ];
+    touchdown_.horizontal_speed_mps = std::hypot(x[sx::VX], x[sx::VY]);
+    touchdown_.position_m = {x[sx::X], x[sx::Y]};
+    spdlog::info("plant: touchdown at step {} (t = {:.3f} s): vertical speed {:.3f} m/s, horizontal {:.3f} m/s, at x {:.3f} y {:.3f} m",
+                 clock_.step(), clock_.time_s(), -x[sx::VZ], touchdown_.horizontal_speed_mps, x[sx::X], x[sx::Y]);
+    x[sx::Z] = 0.0;
+    x.segment<3>(sx::VX).setZero();
+    x[sx::PHI] = x[sx::THETA] = 0.0;
+    x.segment<3>(sx::P).setZero();
+  }
+  integrator_->reset(clock_.time_s(), x, integrator_->energy_J());
 }
 
 PlantSample PlantCore::sample() const {
@@ -223,6 +318,9 @@ PlantSample PlantCore::sample() const {
   s.phase = phase_;
   s.airspeed_setpoint_mps = airspeed_sp_;
   s.motor_speed_saturated = saturated_;
+  s.on_ground = on_ground_;
+  s.trajectory_request_id = mode_ == PlantMode::Trajectory ? traj_.request_id : 0;
+  s.touchdown = touchdown_;
   return s;
 }
 

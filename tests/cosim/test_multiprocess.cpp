@@ -748,10 +748,14 @@ TEST_F(Cosim, SigTerm) {
 TEST_F(Cosim, TwoVehicles) {
   // Two complete co-simulations (vehicles 1 from 5 m/s and 2 from 20 m/s) on one domain and prefix.
   // Each plant's step 0 waits for all 5 PlantState readers (2 monitors, 2 recorders, the test).
-  auto cfg = [](double v0) { return set_yaml(fig7_config(v0, 20), "startup_min_plant_readers", "5"); };
-  CosimRun r(domain_, prefix_, dir_, cfg(5));
+  // Vehicle 1 starts first and flies longer (30 s against 20 s): vehicle 2's plant then meets all
+  // five readers while vehicle 1's are still there (the followers of a plant leave when it ends,
+  // and discovery under a loaded parallel suite took seconds).
+  auto cfg = [](double v0, int duration_s) { return set_yaml(fig7_config(v0, duration_s), "startup_min_plant_readers", "5"); };
+  const std::map<std::uint32_t, std::uint64_t> final_step{{1u, 3000u}, {2u, 2000u}};
+  CosimRun r(domain_, prefix_, dir_, cfg(5, 30));
   const fs::path cfg2 = r.dir() / "config2.yaml";
-  ASSERT_NO_FATAL_FAILURE(write_file(cfg2, cfg(20)));
+  ASSERT_NO_FATAL_FAILURE(write_file(cfg2, cfg(20, 20)));
   for (std::uint32_t v : {1u, 2u}) {
     const fs::path c = v == 1 ? r.config() : cfg2;
     const std::string n = std::to_string(v);
@@ -760,11 +764,13 @@ TEST_F(Cosim, TwoVehicles) {
     r.start("cruise_regulator", {}, v, "cruise_regulator" + n, c);
   }
   for (std::uint32_t v : {1u, 2u}) ASSERT_NO_FATAL_FAILURE(r.wait_running(v, {"recorder", "energy_monitor", "cruise_regulator"}, 30));
-  r.start("plant", {}, 2u, "plant2", cfg2);
   r.start("plant", {}, 1u, "plant1", r.config());
+  ASSERT_TRUE(r.obs().wait(60, [](auto& v, auto&) { return !v[1].plant.empty() && v[1].plant.back().step() >= 1; }))
+      << "plant 1 did not start stepping within 60 s: " << describe(r.obs().last_status(1, "plant"));
+  r.start("plant", {}, 2u, "plant2", cfg2);
   for (std::uint32_t v : {1u, 2u}) {
     const auto fin = r.obs().wait_state(v, "plant", {ecoflight::SERVICE_FINISHED, ecoflight::SERVICE_ERROR, ecoflight::SERVICE_STOPPED}, 90);
-    ASSERT_TRUE(fin && fin->state == ecoflight::SERVICE_FINISHED && fin->step == 2000)
+    ASSERT_TRUE(fin && fin->state == ecoflight::SERVICE_FINISHED && fin->step == final_step.at(v))
         << "plant " << v << ": " << describe(r.obs().last_status(v, "plant")) << "\n"
         << tail(r.proc("plant" + std::to_string(v)).log());
   }
@@ -775,9 +781,9 @@ TEST_F(Cosim, TwoVehicles) {
   }
   ASSERT_TRUE(r.obs().wait(10, [](auto& v, auto&) {
     for (std::uint32_t id : {1u, 2u})
-      if (v[id].energy.empty() || v[id].energy.back().step() < 2000) return false;
+      if (v[id].energy.empty() || v[id].energy.back().step() < (id == 1u ? 3000u : 2000u)) return false;
     return true;
-  })) << "the test participant did not receive both vehicles' EnergyState of step 2000";
+  })) << "the test participant did not receive both vehicles' last EnergyState";
   for (auto [v, v0] : {std::pair{1u, 5.0}, std::pair{2u, 20.0}}) {
     const Csv rows = read_csv(r.dir() / ("rec" + std::to_string(v)) / "energy_state.csv");
     ASSERT_FALSE(rows.rows.empty());
@@ -786,7 +792,7 @@ TEST_F(Cosim, TwoVehicles) {
     std::cout << "vehicle " << v << ": start " << fix(first, 3) << " m/s, final " << fix(fin, 4) << " m/s, EPM " << fix(epm, 4)
               << " J/m, last step " << rows.at(last, "step") << std::endl;
     EXPECT_LT(std::abs(first - v0), 1e-6) << "vehicle " << v << " recorded another vehicle's start (" << first << ")";
-    EXPECT_EQ(rows.integer(last, "step"), 2000);
+    EXPECT_EQ(rows.integer(last, "step"), static_cast<long long>(final_step.at(v)));
     EXPECT_LE(std::abs(fin - kOptV), kTol) << "vehicle " << v;
     EXPECT_LE(std::abs(epm - kOptEpm), kTol) << "vehicle " << v;
     // The test participant read both vehicles (keyed by vehicle_id) on the same topics.

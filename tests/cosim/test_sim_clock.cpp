@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
+#include "ecoflight/lockstep.hpp"
 #include "ecoflight/sim_clock.hpp"
 
 namespace ecoflight {
 namespace {
+
+using lockstep::LockstepGate;
 
 TEST(SimClock, TimeIsStepTimesStepWithoutDrift) {
   SimClock c(10'000'000);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ecoflight/cosim_config.hpp"
+#include "ecoflight/mission_config.hpp"
 #include "ecoflight/optimizer_config.hpp"
 #include "ecoflight/params.hpp"
 
@@ -22,6 +23,7 @@ struct Config {
   Params params;
   CosimConfig cosim;          // co-simulation sections (sim, dds, plant, monitor, regulator)
   OptimizerConfig optimizer;  // trajectory optimizer section
+  MissionConfig mission;      // the delivery flight (mission service)
 };
 
 class ConfigError : public std::runtime_error {

@@ -18,6 +18,9 @@ struct SimConfig {
   double startup_timeout_s = 20.0;          // the same for step 0 (includes DDS discovery)
   double lockstep_resend_s = 0.05;          // re-publish the step's state while waiting (best effort)
   int startup_min_plant_readers = 0;        // lockstep: step 0 also waits for this many PlantState readers
+  double busy_timeout_s = 300.0;            // lockstep: a participant whose heartbeat says it is working may take this long
+  double liveliness_timeout_s = 5.0;        // a participant's heartbeat older than this: not working (maybe dead)
+  double realtime_max_lag_s = 1.0;          // realtime: behind schedule by more than this, re-anchor instead of bursting
 };
 
 /// `dds`: where the processes meet.
@@ -45,7 +48,10 @@ struct WindConfig {
 
 /// `plant`: the 16-state quadrotor, its onboard flight controller and integrator.
 struct PlantConfig {
-  std::string initial_mode = "cruise";      // hold | cruise | trajectory | motor
+  std::string initial_mode = "cruise";      // hold | cruise | trajectory | motor | idle (on the ground)
+  double initial_x_m = 0.0;                 // initial position (earth x, y); z is altitude_m, or 0 for idle
+  double initial_y_m = 0.0;
+  bool ground_contact = true;               // the plane z = 0 carries the vehicle; impacts are inelastic
   double initial_airspeed_mps = 5.0;        // cruise: starts trimmed at this airspeed
   double altitude_m = 200.0;                // cruise altitude (eq. 31: z = 200 m)
   double heading_rad = 0.0;                 // cruise heading
@@ -56,6 +62,9 @@ struct PlantConfig {
   double cvode_max_step_s = 0.0;            // 0 = no limit
   double controller_rate_hz = 100.0;        // onboard flight controller rate
   double command_timeout_s = 1.0;           // no airspeed command this long: hover
+  double land_touchdown_speed_mps = 0.3;    // land mode: descent speed at the ground
+  double land_time_constant_s = 2.0;        // land mode: descent speed = touchdown + z / this
+  double land_max_descent_mps = 1.5;        // land mode: descent speed cap
   WindConfig wind;
 };
 

@@ -10,6 +10,7 @@ inline constexpr int kConfig = 3;       // config file missing, unreadable or in
 inline constexpr int kDds = 10;              // DDS participant/topic/reader/writer could not be created
 inline constexpr int kLockstepTimeout = 11;  // lockstep: a participant did not deliver its step in time
 inline constexpr int kSimulation = 12;       // plant integration failed (CVODE error, non-finite state)
+inline constexpr int kParticipantFailed = 13;  // lockstep: a participant the plant waits for reported an error or stopped
 // Trajectory-optimizer client (ecoflight-plan-client).
 inline constexpr int kTrajectoryTimeout = 20;  // no service matched, or no reply, within --timeout
 inline constexpr int kTrajectoryInvalid = 21;  // the service rejected the request (reason printed)

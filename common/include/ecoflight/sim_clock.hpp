@@ -1,4 +1,4 @@
-// Simulation time in integer nanoseconds and the lockstep bookkeeping (no DDS here).
+// Simulation time in integer nanoseconds (no DDS here); the lockstep protocol is ecoflight/lockstep.hpp.
 //
 // Time is step * step_ns, never a running sum, so it cannot drift (libcosim's lesson).
 #pragma once
@@ -41,47 +41,6 @@ class SimClock {
  private:
   std::int64_t step_ns_;
   std::uint64_t step_ = 0;
-};
-
-/// Which participants the plant waits for, each with the period (in steps) at which it answers.
-/// A participant with period n owes an output for every step k with k % n == 0.
-class LockstepGate {
- public:
-  struct Participant {
-    std::string name;
-    std::uint64_t period_steps = 1;
-    std::uint64_t last_step = 0;
-    bool seen = false;
-  };
-
-  void add(std::string name, std::uint64_t period_steps) {
-    if (period_steps == 0) throw std::invalid_argument("LockstepGate: period of '" + name + "' must be >= 1");
-    parts_.push_back({std::move(name), period_steps, 0, false});
-  }
-  /// Records that `name` produced its output for `step`. Unknown names are ignored.
-  void report(const std::string& name, std::uint64_t step) {
-    for (auto& p : parts_)
-      if (p.name == name && (!p.seen || step > p.last_step)) p.last_step = step, p.seen = true;
-  }
-  bool owes(const Participant& p, std::uint64_t step) const { return step % p.period_steps == 0; }
-  bool has(const Participant& p, std::uint64_t step) const { return p.seen && p.last_step >= step; }
-  /// True when every participant due at `step` has answered it.
-  bool ready(std::uint64_t step) const {
-    for (const auto& p : parts_)
-      if (owes(p, step) && !has(p, step)) return false;
-    return true;
-  }
-  /// Names of the participants still owing `step` (for the timeout message).
-  std::vector<const Participant*> missing(std::uint64_t step) const {
-    std::vector<const Participant*> out;
-    for (const auto& p : parts_)
-      if (owes(p, step) && !has(p, step)) out.push_back(&p);
-    return out;
-  }
-  const std::vector<Participant>& participants() const { return parts_; }
-
- private:
-  std::vector<Participant> parts_;
 };
 
 /// Splits "a, b,c" into {"a","b","c"} (empty items dropped).

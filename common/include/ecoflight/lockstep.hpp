@@ -1,0 +1,233 @@
+// The co-simulation step loop of the plant (docs/cosimulation.md), without DDS.
+//
+// The plant is the master. For every step k it publishes its state, then waits until every
+// participant due at k (LockstepGate) has answered k and every extra condition holds (a named
+// trajectory reply, enough plant-state readers at step 0), applies the inputs and advances.
+// While it waits it re-publishes the state every `resend_s` (telemetry is best effort). A
+// participant that stays silent is an error after `step_timeout_s` (step 0: `startup_timeout_s`,
+// which includes discovery), never a hang; one whose heartbeat says it is working on the step
+// (SERVICE_WAITING: the mission while a plan is computed) may take `busy_timeout_s`, as long as
+// its heartbeat stays fresh (`liveliness_timeout_s`). A participant that ends during the run ends
+// it: normally when it FINISHED (the mission is complete), with an error otherwise.
+//
+// In real time the loop waits for nobody and advances on an absolute wall-clock schedule
+// (step k at start + k step / speed_factor). After a stall longer than `realtime_max_lag_s` it
+// re-anchors the schedule instead of catching up in a burst, and counts the steps it skipped.
+//
+// `Master` is the decision procedure (pure: time is passed in). `StepLoop` runs it on the calling
+// thread with inputs delivered from other threads (DDS listeners) under its lock.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ecoflight::lockstep {
+
+using Clock = std::chrono::steady_clock;
+
+/// Which participants the plant waits for, each with the period (in steps) at which it answers.
+/// A participant with period n owes an output for every step k with k % n == 0.
+class LockstepGate {
+ public:
+  struct Participant {
+    std::string name;
+    std::uint64_t period_steps = 1;
+    std::uint64_t last_step = 0;
+    bool seen = false;
+  };
+
+  void add(std::string name, std::uint64_t period_steps) {
+    if (period_steps == 0) throw std::invalid_argument("LockstepGate: period of '" + name + "' must be >= 1");
+    parts_.push_back({std::move(name), period_steps, 0, false});
+  }
+  /// Records that `name` produced its output for `step`. Unknown names are ignored.
+  void report(const std::string& name, std::uint64_t step) {
+    for (auto& p : parts_)
+      if (p.name == name && (!p.seen || step > p.last_step)) p.last_step = step, p.seen = true;
+  }
+  bool owes(const Participant& p, std::uint64_t step) const { return step % p.period_steps == 0; }
+  bool has(const Participant& p, std::uint64_t step) const { return p.seen && p.last_step >= step; }
+  /// True when every participant due at `step` has answered it.
+  bool ready(std::uint64_t step) const {
+    for (const auto& p : parts_)
+      if (owes(p, step) && !has(p, step)) return false;
+    return true;
+  }
+  /// The participants still owing `step` (for the timeout message).
+  std::vector<const Participant*> missing(std::uint64_t step) const {
+    std::vector<const Participant*> out;
+    for (const auto& p : parts_)
+      if (owes(p, step) && !has(p, step)) out.push_back(&p);
+    return out;
+  }
+  bool contains(const std::string& name) const {
+    for (const auto& p : parts_)
+      if (p.name == name) return true;
+    return false;
+  }
+  const std::vector<Participant>& participants() const { return parts_; }
+
+ private:
+  std::vector<Participant> parts_;
+};
+
+struct Timing {
+  double step_timeout_s = 5.0;        // wall time for one step's inputs
+  double startup_timeout_s = 20.0;    // the same for step 0 (includes discovery)
+  double resend_s = 0.05;             // re-publish the state this often while waiting
+  double busy_timeout_s = 300.0;      // a participant whose heartbeat says it is working
+  double liveliness_timeout_s = 5.0;  // a heartbeat older than this does not count as working
+};
+
+/// What a participant's heartbeat (ServiceStatus) last said.
+enum class PeerState { Unknown, Running, Busy, Finished, Failed };
+
+/// The lockstep decision procedure of one master (no threads, no clock of its own).
+class Master {
+ public:
+  explicit Master(Timing timing) : t_(timing) {}
+  LockstepGate& gate() { return gate_; }
+  const LockstepGate& gate() const { return gate_; }
+  const Timing& timing() const { return t_; }
+
+  /// A participant's output for `step` (forwards to the gate).
+  void report(const std::string& name, std::uint64_t step) { gate_.report(name, step); }
+  /// A participant's heartbeat, received at `now`. `detail` is its text (for messages).
+  void heartbeat(const std::string& name, PeerState state, const std::string& detail, Clock::time_point now);
+
+  /// Starts waiting for step `k`.
+  void begin(std::uint64_t k, Clock::time_point now);
+
+  struct Decision {
+    enum Kind {
+      Advance,  // everything for step k is here
+      Wait,     // sleep until `wake` or the next input
+      Resend,   // re-publish the state, then poll again
+      Timeout,  // give up: `message` says who is missing
+      Ended,    // a participant ended the run: `message`; `normal` when it FINISHED
+    } kind = Wait;
+    Clock::time_point wake{};
+    std::string message;
+    bool normal = false;
+    std::vector<std::string> missing;  // what step k still waits for (gate + extras)
+  };
+  /// `extra_missing`: conditions beyond the gate that step k still waits for (names for messages).
+  Decision poll(Clock::time_point now, const std::vector<std::string>& extra_missing = {});
+
+  std::uint64_t step() const { return k_; }
+  double waited_s(Clock::time_point now) const { return std::chrono::duration<double>(now - wait_start_).count(); }
+
+ private:
+  struct Peer {
+    PeerState state = PeerState::Unknown;
+    std::string detail;
+    Clock::time_point seen{};
+  };
+  bool busy(const std::string& name, Clock::time_point now) const;
+
+  Timing t_;
+  LockstepGate gate_;
+  std::map<std::string, Peer> peers_;
+  std::uint64_t k_ = 0;
+  Clock::time_point wait_start_{}, next_resend_{};
+};
+
+/// Wall-clock schedule of the real-time mode.
+class Pacer {
+ public:
+  /// `speed_factor`: sim seconds per wall second; `max_lag_s`: a stall longer than this re-anchors.
+  Pacer(std::int64_t step_ns, double speed_factor, double max_lag_s);
+  void start(Clock::time_point now, std::uint64_t step);
+  /// When step `k` is due (after the last re-anchoring).
+  Clock::time_point due(std::uint64_t k) const;
+  /// Called before waiting for step `k`: re-anchors when `now` is more than max_lag behind.
+  /// Returns true when it did (the steps between were flown late, not skipped in sim time).
+  bool check_lag(std::uint64_t k, Clock::time_point now);
+  std::uint64_t reanchors() const { return reanchors_; }
+  double lag_lost_s() const { return lag_lost_s_; }
+
+ private:
+  double step_wall_s_;
+  double max_lag_s_;
+  Clock::time_point anchor_{};
+  std::uint64_t anchor_step_ = 0;
+  std::uint64_t reanchors_ = 0;
+  double lag_lost_s_ = 0.0;
+};
+
+/// Step-latency and waiting statistics.
+struct Stats {
+  std::vector<double> step_us;  // wall time of every step (bounded)
+  std::uint64_t resends = 0;
+  std::uint64_t steps = 0;
+  double wall_s = 0.0;
+  double p50_us() const;
+  double p99_us() const;
+  double max_us() const;
+  double steps_per_s() const { return wall_s > 0 ? static_cast<double>(steps) / wall_s : 0.0; }
+};
+
+/// The plant's loop: runs Master on the calling thread; inputs arrive on other threads through
+/// `locked()` (the inbox is the caller's, protected by this loop's mutex) and `notify()`.
+class StepLoop {
+ public:
+  struct Hooks {
+    std::function<void()> publish;                                // the current state (step k); no lock held
+    std::function<void()> apply_inputs;                           // under the lock: move inbox -> core
+    std::function<std::vector<std::string>(std::uint64_t)> extra_missing;  // under the lock, after apply_inputs
+    std::function<void(std::uint64_t)> step;                      // advance k -> k+1; no lock held (may throw)
+    std::function<void(bool waiting, const std::string& detail)> waiting;  // heartbeat WAITING / RUNNING
+  };
+  struct Result {
+    enum Kind { Finished, Stopped, Timeout, ParticipantFailed } kind = Finished;
+    std::string message;
+    std::uint64_t final_step = 0;
+  };
+
+  /// lockstep == false: real time with `speed_factor` (the gate is not used).
+  StepLoop(Timing timing, bool lockstep, std::int64_t step_ns, double speed_factor, double realtime_max_lag_s, Hooks hooks);
+
+  /// Registers a participant of the gate (before run()).
+  void add_participant(const std::string& name, std::uint64_t period_steps);
+  bool waits_for(const std::string& name) const { return master_.gate().contains(name); }
+
+  /// From any thread: an answer, a heartbeat. They take the lock and wake the loop.
+  void report(const std::string& name, std::uint64_t step);
+  void heartbeat(const std::string& name, PeerState state, const std::string& detail);
+  /// From any thread: run `f` under the loop's lock (to fill the caller's inbox), then wake the loop.
+  template <class F>
+  void locked(F&& f) {
+    {
+      std::lock_guard lock(mutex_);
+      f();
+    }
+    cv_.notify_all();
+  }
+  void notify() { cv_.notify_all(); }
+
+  /// Steps from `first_step` until `final_step` (0: until stopped) or a failure. `stop` is polled
+  /// (signals). Publishes the state of first_step before waiting for it.
+  Result run(std::uint64_t first_step, std::uint64_t final_step, const std::function<bool()>& stop);
+
+  const Stats& stats() const { return stats_; }
+  const Pacer& pacer() const { return pacer_; }
+
+ private:
+  Master master_;
+  bool lockstep_;
+  Pacer pacer_;
+  Hooks hooks_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  Stats stats_;
+};
+
+}  // namespace ecoflight::lockstep

@@ -1,0 +1,43 @@
+// Config section `mission`: the delivery flight's route, phases and policies (docs/mission.md).
+// Registered in common/src/config_mission.cpp.
+#pragma once
+
+#include <string>
+
+namespace ecoflight {
+
+struct MissionConfig {
+  double rate_hz = 10.0;                      // mission ticks in sim time (a multiple of sim.step_ns)
+  // Route (the paper's: Three Crosses Regional Hospital -> Memorial Medical Center along x).
+  double origin_x_m = 0.0, origin_y_m = 0.0;  // take-off pad
+  double destination_x_m = 6070.21;           // landing pad (eq. 33)
+  double destination_y_m = 0.0;
+  double cruise_altitude_m = 200.0;           // eq. (31)
+  // Take-off: from the plant's live state on the pad to eq. (31)'s state.
+  double takeoff_distance_m = 200.0;          // along the route
+  double takeoff_speed_mps = 11.0;
+  double takeoff_pitch_rad = 0.3;
+  double takeoff_motor_speed_radps = 1172.3;
+  double takeoff_tf_s = 22.0;                 // paper: 22 s (infeasible for 2.57 kg: see the policy)
+  // Landing: from the plant's live state where it starts to a gate above the pad, then land mode.
+  double landing_distance_m = 200.0;          // landing starts this far before the destination (eq. 32)
+  double landing_tf_s = 22.0;
+  bool landing_incentive = true;              // eq. (17) with k = landing.incentive_decay_rate_pm2
+  double landing_gate_height_m = 2.0;         // the plan ends here above the pad, descending ...
+  // ... at plant.land_touchdown_speed_mps + gate height / plant.land_time_constant_s (land mode's profile)
+  long plan_nodes = 0;                        // collocation nodes of the plans (0: optimizer.nodes)
+  // What an infeasible or failed plan leads to.
+  std::string infeasible_policy = "shortest_feasible_tf";  // shortest_feasible_tf | abort
+  double tf_search_max_s = 60.0;              // search bracket's upper end
+  double tf_search_resolution_s = 0.5;        // bracket width at which the search stops
+  long tf_search_nodes = 100;                 // nodes of the feasibility probes
+  double tf_margin_s = 0.0;                   // added to the shortest feasible tf
+  double plan_timeout_s = 60.0;               // wall time to wait for one reply
+  long plan_retries = 1;                      // re-sends of a request that timed out
+  std::string energy_verdict = "warn";        // warn | abort: a prediction above the usable energy
+  double post_landing_s = 1.0;                // sim time on the pad before the mission ends
+  double realtime_plan_lead_s = 2.0;          // real time: wall seconds a plan starts after its request
+  std::string report_dir = "";                // report (Markdown, CSV) here; "" = none
+};
+
+}  // namespace ecoflight

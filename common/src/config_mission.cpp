@@ -1,0 +1,44 @@
+// Schema section: see ecoflight/mission_config.hpp.
+#include "schema.hpp"
+
+namespace ecoflight::schema {
+
+void add_mission(SchemaBuilder& b) {
+  b.number("mission.rate_hz", EF_FIELD(mission.rate_hz), Range{0.0, 10000.0, true, false}, "Hz",
+           "Mission ticks in sim time (its period must be a multiple of sim.step_ns); lockstep: the plant waits for each");
+  b.number("mission.origin_x_m", EF_FIELD(mission.origin_x_m), Range{}, "m", "Take-off pad, earth x");
+  b.number("mission.origin_y_m", EF_FIELD(mission.origin_y_m), Range{}, "m", "Take-off pad, earth y");
+  b.number("mission.destination_x_m", EF_FIELD(mission.destination_x_m), Range{}, "m", "Landing pad, earth x (eq. 33: 6070.21)");
+  b.number("mission.destination_y_m", EF_FIELD(mission.destination_y_m), Range{}, "m", "Landing pad, earth y");
+  b.number("mission.cruise_altitude_m", EF_FIELD(mission.cruise_altitude_m), positive, "m", "Corridor altitude (eq. 31: 200 m)");
+  b.number("mission.takeoff_distance_m", EF_FIELD(mission.takeoff_distance_m), positive, "m",
+           "Take-off ends this far along the route (eq. 31: 200 m)");
+  b.number("mission.takeoff_speed_mps", EF_FIELD(mission.takeoff_speed_mps), non_negative, "m/s", "Speed along the route at the end of take-off (eq. 31: 11)");
+  b.number("mission.takeoff_pitch_rad", EF_FIELD(mission.takeoff_pitch_rad), Range{-1.0, 1.0}, "rad", "Pitch at the end of take-off (eq. 31: 0.3)");
+  b.number("mission.takeoff_motor_speed_radps", EF_FIELD(mission.takeoff_motor_speed_radps), non_negative, "rad/s",
+           "Motor speeds at the end of take-off (eq. 31: 1172.3)");
+  b.number("mission.takeoff_tf_s", EF_FIELD(mission.takeoff_tf_s), positive, "s", "Take-off horizon requested first (paper: 22 s)");
+  b.number("mission.landing_distance_m", EF_FIELD(mission.landing_distance_m), positive, "m",
+           "Landing starts this far before the destination, along the route (eqs. 32-33: 200 m)");
+  b.number("mission.landing_tf_s", EF_FIELD(mission.landing_tf_s), positive, "s", "Landing horizon requested first (paper: 22 s)");
+  b.boolean("mission.landing_incentive", EF_FIELD(mission.landing_incentive), "Landing plan with the eq. (17) incentive (destination: the pad)");
+  b.number("mission.landing_gate_height_m", EF_FIELD(mission.landing_gate_height_m), positive, "m",
+           "The landing plan ends this high over the pad, descending on land mode's profile; land mode flies the rest");
+  b.integer("mission.plan_nodes", EF_FIELD(mission.plan_nodes), 0, 20000, "-", "Collocation nodes of the plans (0: optimizer.nodes)");
+  b.choice("mission.infeasible_policy", EF_FIELD(mission.infeasible_policy), {"shortest_feasible_tf", "abort"},
+           "An infeasible plan: search the shortest feasible horizon (bisection), or abort the mission");
+  b.number("mission.tf_search_max_s", EF_FIELD(mission.tf_search_max_s), positive, "s", "Horizon search: upper end of the bracket");
+  b.number("mission.tf_search_resolution_s", EF_FIELD(mission.tf_search_resolution_s), positive, "s", "Horizon search: stop at this bracket width");
+  b.integer("mission.tf_search_nodes", EF_FIELD(mission.tf_search_nodes), 3, 20000, "-", "Horizon search: nodes of the feasibility probes");
+  b.number("mission.tf_margin_s", EF_FIELD(mission.tf_margin_s), non_negative, "s", "Horizon search: added to the shortest feasible horizon");
+  b.number("mission.plan_timeout_s", EF_FIELD(mission.plan_timeout_s), positive, "s", "Wall time to wait for one trajectory reply");
+  b.integer("mission.plan_retries", EF_FIELD(mission.plan_retries), 0, 100, "-", "Re-sends of a trajectory request whose reply timed out");
+  b.choice("mission.energy_verdict", EF_FIELD(mission.energy_verdict), {"warn", "abort"},
+           "Pre-flight prediction above the usable energy: fly and flag it (warn, the paper's choice) or abort");
+  b.number("mission.post_landing_s", EF_FIELD(mission.post_landing_s), non_negative, "s", "Sim time on the pad after touchdown before the mission ends");
+  b.number("mission.realtime_plan_lead_s", EF_FIELD(mission.realtime_plan_lead_s), positive, "s",
+           "Real time: a plan starts this many wall seconds after its request (sim lead = this x sim.speed_factor)");
+  b.text("mission.report_dir", EF_FIELD(mission.report_dir), "Directory for the mission report (Markdown, CSV); empty: none");
+}
+
+}  // namespace ecoflight::schema

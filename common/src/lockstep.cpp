@@ -1,0 +1,238 @@
+#include "ecoflight/lockstep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+namespace ecoflight::lockstep {
+
+namespace {
+Clock::duration seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+
+std::string fmt_s(double v) {
+  std::ostringstream o;
+  o.precision(3);
+  o << v;
+  return o.str();
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+}  // namespace
+
+// ------------------------------------------------------------------------------------- Master
+
+void Master::heartbeat(const std::string& name, PeerState state, const std::string& detail, Clock::time_point now) {
+  Peer& p = peers_[name];
+  p.state = state;
+  p.detail = detail;
+  p.seen = now;
+}
+
+void Master::begin(std::uint64_t k, Clock::time_point now) {
+  k_ = k;
+  wait_start_ = now;
+  next_resend_ = now + seconds(t_.resend_s);
+}
+
+bool Master::busy(const std::string& name, Clock::time_point now) const {
+  const auto it = peers_.find(name);
+  return it != peers_.end() && it->second.state == PeerState::Busy &&
+         std::chrono::duration<double>(now - it->second.seen).count() <= t_.liveliness_timeout_s;
+}
+
+Master::Decision Master::poll(Clock::time_point now, const std::vector<std::string>& extra_missing) {
+  Decision d;
+  // A participant that failed ends the run at once, whether or not it owes this step.
+  for (const auto& p : gate_.participants()) {
+    const auto it = peers_.find(p.name);
+    if (it != peers_.end() && it->second.state == PeerState::Failed) {
+      d.kind = Decision::Ended;
+      d.message = p.name + " failed" + (it->second.detail.empty() ? std::string() : ": " + it->second.detail);
+      return d;
+    }
+  }
+  const auto gate_missing = gate_.missing(k_);
+  for (const auto* p : gate_missing) d.missing.push_back(p->name);
+  d.missing.insert(d.missing.end(), extra_missing.begin(), extra_missing.end());
+  if (d.missing.empty()) {
+    d.kind = Decision::Advance;
+    return d;
+  }
+  // One that finished ends the run normally when it owes this step (the mission is complete).
+  for (const auto* p : gate_missing) {
+    const auto it = peers_.find(p->name);
+    if (it != peers_.end() && it->second.state == PeerState::Finished) {
+      d.kind = Decision::Ended;
+      d.normal = true;
+      d.message = p->name + " finished" + (it->second.detail.empty() ? std::string() : ": " + it->second.detail);
+      return d;
+    }
+  }
+  const double waited = waited_s(now);
+  double timeout = k_ == 0 ? t_.startup_timeout_s : t_.step_timeout_s;
+  bool any_busy = false;
+  std::string silent;
+  for (const auto* p : gate_missing) {
+    if (busy(p->name, now)) any_busy = true;
+    const auto it = peers_.find(p->name);
+    if (it != peers_.end() && it->second.state != PeerState::Unknown &&
+        std::chrono::duration<double>(now - it->second.seen).count() > t_.liveliness_timeout_s)
+      silent += (silent.empty() ? "" : ", ") + p->name;
+  }
+  if (any_busy) timeout = std::max(timeout, t_.busy_timeout_s);
+  const auto describe = [&] {
+    std::string who;
+    for (const auto* p : gate_missing)
+      who += (who.empty() ? "" : ", ") + p->name + " (last step " + (p->seen ? std::to_string(p->last_step) : "none") + ")";
+    for (const auto& e : extra_missing) who += (who.empty() ? "" : ", ") + e;
+    return who;
+  };
+  if (!silent.empty() && waited > t_.step_timeout_s) {
+    d.kind = Decision::Timeout;
+    d.message = "lockstep timeout: no step-" + std::to_string(k_) + " input from " + describe() + " within " + fmt_s(waited) +
+                " s, and no heartbeat from " + silent + " for more than " + fmt_s(t_.liveliness_timeout_s) + " s";
+    return d;
+  }
+  if (waited > timeout) {
+    d.kind = Decision::Timeout;
+    d.message = "lockstep timeout: no step-" + std::to_string(k_) + " input from " + describe() + " within " + fmt_s(timeout) + " s" +
+                (any_busy ? " (sim.busy_timeout_s: it said it was working)" : "");
+    return d;
+  }
+  if (now >= next_resend_) {
+    next_resend_ += seconds(t_.resend_s);
+    if (next_resend_ <= now) next_resend_ = now + seconds(t_.resend_s);  // after a long sleep, do not burst
+    d.kind = Decision::Resend;
+    return d;
+  }
+  d.kind = Decision::Wait;
+  // Wake for the next re-send, the deadline, or the moment a silent peer's heartbeat goes stale.
+  d.wake = std::min(next_resend_, wait_start_ + seconds(timeout));
+  return d;
+}
+
+// -------------------------------------------------------------------------------------- Pacer
+
+Pacer::Pacer(std::int64_t step_ns, double speed_factor, double max_lag_s)
+    : step_wall_s_(static_cast<double>(step_ns) * 1e-9 / speed_factor), max_lag_s_(max_lag_s) {}
+
+void Pacer::start(Clock::time_point now, std::uint64_t step) {
+  anchor_ = now;
+  anchor_step_ = step;
+}
+
+Clock::time_point Pacer::due(std::uint64_t k) const {
+  return anchor_ + seconds(static_cast<double>(k - anchor_step_) * step_wall_s_);
+}
+
+bool Pacer::check_lag(std::uint64_t k, Clock::time_point now) {
+  const double lag = std::chrono::duration<double>(now - due(k)).count();
+  if (max_lag_s_ <= 0.0 || lag <= max_lag_s_) return false;
+  ++reanchors_;
+  lag_lost_s_ += lag;
+  start(now, k);
+  return true;
+}
+
+// -------------------------------------------------------------------------------------- Stats
+
+double Stats::p50_us() const { return percentile(step_us, 0.5); }
+double Stats::p99_us() const { return percentile(step_us, 0.99); }
+double Stats::max_us() const { return step_us.empty() ? 0.0 : *std::max_element(step_us.begin(), step_us.end()); }
+
+// ----------------------------------------------------------------------------------- StepLoop
+
+StepLoop::StepLoop(Timing timing, bool lockstep, std::int64_t step_ns, double speed_factor, double realtime_max_lag_s, Hooks hooks)
+    : master_(timing), lockstep_(lockstep), pacer_(step_ns, speed_factor, realtime_max_lag_s), hooks_(std::move(hooks)) {}
+
+void StepLoop::add_participant(const std::string& name, std::uint64_t period_steps) { master_.gate().add(name, period_steps); }
+
+void StepLoop::report(const std::string& name, std::uint64_t step) {
+  locked([&] { master_.report(name, step); });
+}
+
+void StepLoop::heartbeat(const std::string& name, PeerState state, const std::string& detail) {
+  locked([&] { master_.heartbeat(name, state, detail, Clock::now()); });
+}
+
+StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_step, const std::function<bool()>& stop) {
+  const auto wall_start = Clock::now();
+  auto step_start = wall_start;
+  std::uint64_t k = first_step;
+  stats_ = Stats{};
+  stats_.step_us.reserve(final_step ? std::min<std::uint64_t>(final_step, 10'000'000) : 100'000);
+  hooks_.publish();
+  if (lockstep_) {
+    std::lock_guard lock(mutex_);
+    master_.begin(k, Clock::now());
+  } else {
+    pacer_.start(wall_start, k);
+  }
+  const auto finish = [&](Result::Kind kind, std::string msg) {
+    stats_.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    return Result{kind, std::move(msg), k};
+  };
+  for (;;) {
+    bool waiting = false;
+    {
+      std::unique_lock lock(mutex_);
+      if (lockstep_) {
+        for (;;) {
+          if (stop()) return finish(Result::Stopped, "");
+          // Inputs are applied as they come (each names the step it is for: the core applies a
+          // mode command at its step, a command answers a step <= k); extras after them.
+          hooks_.apply_inputs();
+          std::vector<std::string> extras;
+          if (hooks_.extra_missing) extras = hooks_.extra_missing(k);
+          const auto d = master_.poll(Clock::now(), extras);
+          if (d.kind == Master::Decision::Advance) break;
+          if (d.kind == Master::Decision::Timeout) return finish(Result::Timeout, d.message);
+          if (d.kind == Master::Decision::Ended)
+            return finish(d.normal ? Result::Finished : Result::ParticipantFailed, d.message);
+          if (d.kind == Master::Decision::Resend) {
+            std::string who;
+            for (const auto& m : d.missing) who += (who.empty() ? "" : ", ") + m;
+            lock.unlock();
+            if (!waiting && hooks_.waiting) hooks_.waiting(true, "step " + std::to_string(k) + ": waiting for " + who);
+            waiting = true;
+            ++stats_.resends;
+            hooks_.publish();  // best effort: repeat the state the others may have missed
+            lock.lock();
+            continue;
+          }
+          cv_.wait_until(lock, d.wake);
+        }
+      } else {
+        if (stop()) return finish(Result::Stopped, "");
+        hooks_.apply_inputs();
+      }
+    }
+    if (waiting && hooks_.waiting) hooks_.waiting(false, "");
+    const auto now = Clock::now();
+    if (k > first_step && stats_.step_us.size() < 10'000'000)  // bounded for endless real-time runs
+      stats_.step_us.push_back(std::chrono::duration<double, std::micro>(now - step_start).count());
+    step_start = now;
+    if (final_step && k >= final_step) return finish(Result::Finished, "");
+    hooks_.step(k);
+    ++k;
+    ++stats_.steps;
+    hooks_.publish();
+    if (lockstep_) {
+      std::lock_guard lock(mutex_);
+      master_.begin(k, Clock::now());
+    } else {
+      pacer_.check_lag(k, Clock::now());
+      // Sleep in short slices so that a signal is noticed.
+      const auto due = pacer_.due(k);
+      while (Clock::now() < due && !stop()) std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(50)));
+    }
+  }
+}
+
+}  // namespace ecoflight::lockstep
