@@ -17,6 +17,9 @@ void add_cosim(SchemaBuilder& b) {
   b.integer("sim.startup_min_plant_readers", EF_FIELD(cosim.sim.startup_min_plant_readers), 0, 1000, "-",
             "Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state");
   b.number("sim.lockstep_resend_s", EF_FIELD(cosim.sim.lockstep_resend_s), positive, "s", "Lockstep: re-publish the current plant state this often while waiting");
+  b.boolean("sim.plant_state_reliable", EF_FIELD(cosim.sim.plant_state_reliable),
+            "PlantState is sent reliably, so the energy monitor gets every step without the plant waiting for it each time: lockstep then "
+            "waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results are bit-identical");
   b.number("sim.busy_timeout_s", EF_FIELD(cosim.sim.busy_timeout_s), positive, "s",
            "Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long");
   b.number("sim.liveliness_timeout_s", EF_FIELD(cosim.sim.liveliness_timeout_s), positive, "s",

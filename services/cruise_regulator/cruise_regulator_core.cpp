@@ -37,7 +37,9 @@ std::optional<CruiseRegulatorCore::Result> CruiseRegulatorCore::update(const Reg
   }
   const double previous_cmd = last_.airspeed_cmd_mps;
   if (!active) {
-    o.airspeed_cmd_mps = previous_cmd;
+    // Outside cruise follow the vehicle, so that the command starts where it flies when cruise
+    // begins (a hand-over from take-off); in cruise before the trigger hold the speed (Fig. 7).
+    o.airspeed_cmd_mps = (!in.cruise && std::isfinite(in.airspeed_mps)) ? in.airspeed_mps : previous_cmd;
     integral_ = 0.0;
     was_active_ = false;
   } else {

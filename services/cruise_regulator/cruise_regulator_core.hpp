@@ -5,8 +5,9 @@
 // Runs at its own rate (a whole number of simulation steps), switches on at the trigger time and
 // only in cruise (enable/disable follows the flight mode). The command is limited to
 // [min, max] airspeed and in rate; the integral is bounded and frozen while the output saturates in
-// the direction it would push (anti-windup). Before it is active it repeats the airspeed it first
-// saw, so the plant keeps flying its initial cruise speed.
+// the direction it would push (anti-windup). Before it is active in cruise it repeats the airspeed
+// it first saw, so the plant keeps flying its initial cruise speed; outside cruise it follows the
+// measured airspeed, so that a hand-over to cruise (after take-off) starts from the speed flown.
 #pragma once
 
 #include <cstdint>

@@ -38,20 +38,36 @@ std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::update(const Monitor
   const double avionics = vehicle_.p.energy.avionics_power_W;
   o.total_power_eq28_W = motor_total(power_, in.x, in.last_input_radps2, &o.motor_power_eq28_W) + avionics;
   if (have_) {
-    // Trapezoid over [t_prev, t]: the input held over this interval is the new sample's last_input.
+    // Over [t_prev, t] the motor accelerations are held (the new sample's last_input), so each
+    // motor speed is linear in time and eq. (28), a quartic in the speed, a polynomial of degree 4
+    // in time: 3-point Gauss-Legendre integrates it exactly (to rounding). After lost samples the
+    // newer input is applied over the whole gap (then the speed is no longer linear: approximate).
     const double dt = static_cast<double>(in.sim_time_ns - prev_.sim_time_ns) * 1e-9;
-    const double p0 = motor_total(power_, prev_.x, in.last_input_radps2, nullptr) + avionics;
-    const double dE = 0.5 * (p0 + o.total_power_eq28_W) * dt;
+    static constexpr double kNode = 0.3872983346207417;  // sqrt(3/5) / 2: nodes 1/2 -+ this on [0, 1]
+    static constexpr std::array<double, 3> kS{0.5 - kNode, 0.5, 0.5 + kNode}, kW{5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
+    double mean_power = avionics;
+    for (std::size_t j = 0; j < 3; ++j)
+      for (std::size_t i = 0; i < 4; ++i) {
+        const double w = prev_.x[12 + i] + (in.x[12 + i] - prev_.x[12 + i]) * kS[j];
+        mean_power += kW[j] * power_.power_W(w, in.last_input_radps2[i]);
+      }
+    const double dE = mean_power * dt;
     o.energy_eq28_J += dE;
     const int ph = (prev_.phase >= 0 && prev_.phase < 4) ? prev_.phase : 0;
     o.energy_phase_eq28_J[ph] += dE;
     const double dist = std::hypot(in.x[0] - prev_.x[0], in.x[1] - prev_.x[1]);
     o.ground_distance_m += dist;
-    if (ph == 2) cruise_energy_J_ += dE, cruise_distance_m_ += dist;
+    if (ph == 2) {
+      cruise_energy_J_ += dE, cruise_distance_m_ += dist;
+      // EPM model: J per metre of air path; the trapezoid of EPM(V) V over the step.
+      const auto epm_power = [&](double v) { return v > 0.1 ? epm_Jpm(vehicle_, v, method_) * v : 0.0; };
+      o.energy_cruise_epm_J += 0.5 * (epm_power(prev_.airspeed_mps) + epm_power(in.airspeed_mps)) * dt;
+    }
   }
   const auto& b = vehicle_.p.battery;
   o.battery_energy_left_J = vehicle_.d.usable_energy_J - o.energy_eq28_J;
   o.state_of_charge = 1.0 - o.energy_eq28_J / (vehicle_.p.drone.battery.mass_kg * b.specific_energy_Jpkg);
+  o.usable_energy_left_fraction = o.battery_energy_left_J / vehicle_.d.usable_energy_J;
   o.downwash = method_;
   o.epm_dv_mps = dv_;
   const Epm e = epm_at(in.airspeed_mps);

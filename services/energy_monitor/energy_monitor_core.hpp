@@ -2,10 +2,14 @@
 //
 // Two models, kept apart and named in every output field:
 //  - eq28: motor electrical power (paper eq. 28, ecoflight::MotorPowerModel) from the measured motor
-//    speeds and the motor accelerations held over each step, integrated over sim time (trapezoid
-//    per step) in total and per flight phase; battery energy left and state of charge (Table 1).
+//    speeds and the motor accelerations held over each step, integrated over sim time (exactly:
+//    the held acceleration makes each motor speed linear over a step, eq. 28 a polynomial in time,
+//    integrated by 3-point Gauss-Legendre) in total and per flight phase; battery energy left and
+//    state of charge (Table 1).
 //  - epm: Kirschstein's cruise energy per metre (eq. 2, nominal parameters, configurable downwash)
-//    at the measured airspeed and its forward-difference gradient (eq. 8).
+//    at the measured airspeed and its forward-difference gradient (eq. 8); over the cruise phase
+//    also the energy it implies, EPM x the air distance flown (trapezoid of EPM(V_a) V_a dt): the
+//    planning model's cruise energy, next to eq. (28)'s for the same flight.
 #pragma once
 
 #include <array>
@@ -43,6 +47,8 @@ struct EnergyOutput {
   std::array<double, 4> energy_phase_eq28_J{};
   double battery_energy_left_J = 0.0;
   double state_of_charge = 1.0;
+  double usable_energy_left_fraction = 1.0;  // battery_energy_left_J / usable energy (Table 1)
+  double energy_cruise_epm_J = 0.0;           // EPM model over the cruise phase
   Downwash downwash = Downwash::Root;
   double epm_model_Jpm = 0.0;
   double epm_model_perturbed_Jpm = 0.0;

@@ -27,6 +27,8 @@ ecoflight::EnergyState to_msg(const EnergyOutput& o, std::uint32_t vid) {
   m.energy_phase_eq28_J(o.energy_phase_eq28_J);
   m.battery_energy_left_J(o.battery_energy_left_J);
   m.state_of_charge(o.state_of_charge);
+  m.usable_energy_left_fraction(o.usable_energy_left_fraction);
+  m.energy_cruise_epm_J(o.energy_cruise_epm_J);
   m.downwash(static_cast<ecoflight::DownwashMethod>(static_cast<int>(o.downwash)));
   m.epm_model_Jpm(o.epm_model_Jpm);
   m.epm_model_perturbed_Jpm(o.epm_model_perturbed_Jpm);
@@ -46,7 +48,8 @@ int run(edds::ServiceContext& ctx) {
   std::mutex mutex;
   edds::PlantWatch plant(ctx.participant);
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
-  ctx.participant.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry,
+  ctx.participant.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState,
+                                                          ctx.config.cosim.sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry,
                                                           [&](const ecoflight::PlantState& s) {
     MonitorInput in;
     in.step = s.step();

@@ -24,33 +24,11 @@ FlightController::FlightController(const QuadrotorModel& model, const DynamicsOp
 
 void FlightController::reset_integrators() { airspeed_integral_ = altitude_integral_ = 0.0; }
 
-Eigen::Vector3d FlightController::drag_accel(const Eigen::Vector3d& u) const {
-  double area = 0.0;
-  if (dyn_.drag == BodyDrag::Body) area = m_.body_drag_area_m2;
-  if (dyn_.drag == BodyDrag::AllSections) area = m_.all_drag_area_m2;
-  const double kd = 0.5 * area * m_.air_density_kgpm3 / m_.mass_kg;
-  return Eigen::Vector3d(kd * u.x() * std::abs(u.x()), kd * u.y() * std::abs(u.y()), kd * u.z() * std::abs(u.z()));
-}
+Eigen::Vector3d FlightController::drag_accel(const Eigen::Vector3d& u) const { return drag_deceleration(m_, dyn_.drag, u); }
 
 QuadState<double> FlightController::trim(double airspeed_mps, double heading_rad, const Eigen::Vector3d& position,
                                          const Eigen::Vector3d& wind) const {
-  const Eigen::Vector3d h(std::cos(heading_rad), std::sin(heading_rad), 0.0);
-  const Eigen::Vector3d air = airspeed_mps * h;
-  const Eigen::Vector3d v = air + Eigen::Vector3d(wind.x(), wind.y(), 0.0);
-  // Thrust balances gravity and drag: F = m (g e_z + drag(u)).
-  const Eigen::Vector3d F = m_.mass_kg * (Eigen::Vector3d(0, 0, m_.gravity_mps2) + drag_accel(air));
-  const double T = F.norm();
-  const double f1 = F.x() * std::cos(heading_rad) + F.y() * std::sin(heading_rad);
-  const double f2 = F.x() * std::sin(heading_rad) - F.y() * std::cos(heading_rad);
-  QuadState<double> x = QuadState<double>::Zero();
-  x.segment<3>(sx::X) = position;
-  x.segment<3>(sx::VX) = v;
-  x[sx::PHI] = std::asin(std::clamp(f2 / T, -1.0, 1.0));
-  x[sx::THETA] = std::atan2(f1, F.z());
-  x[sx::PSI] = heading_rad;
-  const double w = std::sqrt(T / (4.0 * m_.thrust_factor_Ns2));
-  for (int i = 0; i < 4; ++i) x[sx::W1 + i] = w;
-  return x;
+  return level_flight_trim(m_, dyn_.drag, airspeed_mps, heading_rad, position, wind);
 }
 
 ControlOutput FlightController::inner(const QuadState<double>& x, const Eigen::Vector3d& wind, Eigen::Vector3d a,

@@ -4,6 +4,7 @@
 #include <ecoflightPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <optional>
@@ -74,7 +75,10 @@ int run(edds::ServiceContext& ctx) {
   const bool lockstep = sim.time_mode == "lockstep";
   const std::uint32_t vid = ctx.participant.settings().vehicle_id;
 
-  auto state_writer = ctx.participant.writer<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry);
+  // sim.plant_state_reliable: every state reaches the monitor (reliable), so the plant need not
+  // wait for it every step, only where its output is consumed (the regulator's ticks).
+  auto state_writer = ctx.participant.writer<ecoflight::PlantStatePubSubType>(
+      edds::topic::kPlantState, sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry);
   auto publish = [&] {
     auto msg = to_msg(core.sample(), vid);
     if (!state_writer.write(msg)) spdlog::warn("DDS refused plant state of step {}", msg.step());
@@ -127,8 +131,13 @@ int run(edds::ServiceContext& ctx) {
   };
   lockstep::StepLoop loop(timing, lockstep, core.clock().step_ns(), sim.speed_factor, sim.realtime_max_lag_s, hooks);
   if (lockstep) {
-    for (const std::string& name : split_list(sim.lockstep_wait_for)) {
-      if (name == "energy_monitor") loop.add_participant(name, 1);
+    const auto waits = split_list(sim.lockstep_wait_for);
+    const bool regulator = std::find(waits.begin(), waits.end(), "cruise_regulator") != waits.end();
+    for (const std::string& name : waits) {
+      if (name == "energy_monitor")
+        loop.add_participant(name, sim.plant_state_reliable && regulator
+                                       ? core.clock().steps_per(1.0 / cfg.cosim.cruise_regulator.rate_hz, "cruise_regulator.rate_hz")
+                                       : 1);
       else if (name == "cruise_regulator")
         loop.add_participant(name, core.clock().steps_per(1.0 / cfg.cosim.cruise_regulator.rate_hz, "cruise_regulator.rate_hz"));
       else if (name == "mission")

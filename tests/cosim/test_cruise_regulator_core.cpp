@@ -43,9 +43,28 @@ TEST(CruiseRegulatorCore, InactiveBeforeTriggerAndOutsideCruise) {
   const auto on = r.update(at(400, 7.0, -8.0));
   EXPECT_TRUE(on->out.active);
   EXPECT_GT(on->out.airspeed_cmd_mps, 7.0);  // negative gradient: speed up
-  const auto off = r.update(at(405, 7.0, -8.0, false));
+  const auto off = r.update(at(405, 6.5, -8.0, false));
   EXPECT_FALSE(off->out.active);
-  EXPECT_EQ(off->out.airspeed_cmd_mps, on->out.airspeed_cmd_mps);  // holds the last command
+  EXPECT_EQ(off->out.airspeed_cmd_mps, 6.5);  // outside cruise: follows the vehicle
+}
+
+TEST(CruiseRegulatorCore, HandOverToCruiseStartsFromTheSpeedFlown) {
+  // The mission: take-off (not cruise) until 40 s at up to 11 m/s, then cruise with the regulator on.
+  Config c = default_config();
+  c.cosim.cruise_regulator.trigger_time_s = 0.0;
+  CruiseRegulatorCore r(c.cosim.cruise_regulator, kStep);
+  for (std::uint64_t k = 0; k < 4000; k += 5) {
+    const double v = 11.0 * static_cast<double>(k) / 4000.0;
+    const auto o = r.update(at(k, v, -3.0, false));
+    ASSERT_TRUE(o);
+    EXPECT_FALSE(o->out.active);
+    EXPECT_EQ(o->out.airspeed_cmd_mps, v);
+  }
+  const auto first = r.update(at(4000, 11.0, -3.0));
+  ASSERT_TRUE(first && first->out.active);
+  // Rate limit 2 m/s^2 over one 0.05 s period from the 10.99 m/s just commanded: no jump from 0.
+  EXPECT_GT(first->out.airspeed_cmd_mps, 10.9);
+  EXPECT_LE(first->out.airspeed_cmd_mps, 11.0 * 3995.0 / 4000.0 + 0.1 + 1e-12);
 }
 
 TEST(CruiseRegulatorCore, Eq9SignRateLimitAndBounds) {

@@ -15,4 +15,6 @@ inline constexpr int kParticipantFailed = 13;  // lockstep: a participant the pl
 inline constexpr int kTrajectoryTimeout = 20;  // no service matched, or no reply, within --timeout
 inline constexpr int kTrajectoryInvalid = 21;  // the service rejected the request (reason printed)
 inline constexpr int kTrajectoryFailed = 22;   // solved without success: infeasible, iteration limit, solver error
+// Mission (ecoflight-mission).
+inline constexpr int kMissionAborted = 30;  // the mission gave up (no plan, no reply, energy verdict); the report says why
 }  // namespace ecoflight::exit_code

@@ -32,7 +32,7 @@ struct MissionConfig {
   double tf_search_resolution_s = 0.5;        // bracket width at which the search stops
   long tf_search_nodes = 100;                 // nodes of the feasibility probes
   double tf_margin_s = 0.0;                   // added to the shortest feasible tf
-  double plan_timeout_s = 60.0;               // wall time to wait for one reply
+  double plan_timeout_s = 30.0;               // wall time to wait for one reply
   long plan_retries = 1;                      // re-sends of a request that timed out
   std::string energy_verdict = "warn";        // warn | abort: a prediction above the usable energy
   double post_landing_s = 1.0;                // sim time on the pad before the mission ends

@@ -188,4 +188,35 @@ QuadState<S> quadrotor_dynamics(const QuadState<S>& x, const QuadInput<S>& u, co
   return xdot;
 }
 
+/// Drag deceleration of eqs. (15)-(17) at air-relative velocity u [m/s^2] (per axis, u |u| form).
+inline Eigen::Vector3d drag_deceleration(const QuadrotorModel& m, BodyDrag drag, const Eigen::Vector3d& u) {
+  double area = 0.0;
+  if (drag == BodyDrag::Body) area = m.body_drag_area_m2;
+  if (drag == BodyDrag::AllSections) area = m.all_drag_area_m2;
+  const double kd = 0.5 * area * m.air_density_kgpm3 / m.mass_kg;
+  return Eigen::Vector3d(kd * u.x() * std::abs(u.x()), kd * u.y() * std::abs(u.y()), kd * u.z() * std::abs(u.z()));
+}
+
+/// Steady level flight of eqs. (12)-(27) at `airspeed_mps` along `heading_rad` through `position`,
+/// in the steady `wind`: the thrust balances weight and drag, all four motors equal, no rates.
+inline QuadState<double> level_flight_trim(const QuadrotorModel& m, BodyDrag drag, double airspeed_mps, double heading_rad,
+                                           const Eigen::Vector3d& position, const Eigen::Vector3d& wind) {
+  const Eigen::Vector3d h(std::cos(heading_rad), std::sin(heading_rad), 0.0);
+  const Eigen::Vector3d air = airspeed_mps * h;
+  const Eigen::Vector3d v = air + Eigen::Vector3d(wind.x(), wind.y(), 0.0);
+  const Eigen::Vector3d F = m.mass_kg * (Eigen::Vector3d(0, 0, m.gravity_mps2) + drag_deceleration(m, drag, air));
+  const double T = F.norm();
+  const double f1 = F.x() * std::cos(heading_rad) + F.y() * std::sin(heading_rad);
+  const double f2 = F.x() * std::sin(heading_rad) - F.y() * std::cos(heading_rad);
+  QuadState<double> x = QuadState<double>::Zero();
+  x.segment<3>(sx::X) = position;
+  x.segment<3>(sx::VX) = v;
+  x[sx::PHI] = std::asin(std::max(-1.0, std::min(1.0, f2 / T)));
+  x[sx::THETA] = std::atan2(f1, F.z());
+  x[sx::PSI] = heading_rad;
+  const double w = std::sqrt(T / (4.0 * m.thrust_factor_Ns2));
+  for (int i = 0; i < 4; ++i) x[sx::W1 + i] = w;
+  return x;
+}
+
 }  // namespace ecoflight

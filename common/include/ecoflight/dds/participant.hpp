@@ -56,6 +56,7 @@ inline constexpr const char* kMotorCommand = "ecoflight/cmd/motor";
 inline constexpr const char* kStatus = "ecoflight/status";
 inline constexpr const char* kTrajectoryRequest = "ecoflight/trajectory/request";
 inline constexpr const char* kTrajectoryReply = "ecoflight/trajectory/reply";
+inline constexpr const char* kMissionState = "ecoflight/mission/state";
 }  // namespace topic
 
 /// The three QoS classes of docs/topics.md.

@@ -1,0 +1,339 @@
+// ecoflight-mission: the delivery flight (docs/mission.md). Thin: DDS wiring; MissionCore decides.
+//
+// Listeners queue what arrives (plant and energy states, trajectory replies, heartbeats); one
+// thread feeds the core and publishes what it asks for: a ModeCommand for every tick it answers
+// (the lockstep answer), TrajectoryRequests, and MissionState. In lockstep a repeated plant state
+// (the plant re-sends while it waits) gets the cached answer; a deferred one (a plan is being
+// computed) gets none, and the heartbeat says SERVICE_WAITING so the plant waits longer.
+#include <ecoflightPubSubTypes.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "ecoflight/dds/service.hpp"
+#include "ecoflight/exit_codes.hpp"
+#include "mission_core.hpp"
+#include "mission_report.hpp"
+
+namespace {
+
+using namespace ecoflight;
+using namespace ecoflight::mission;
+namespace edds = ::ecoflight::dds;
+using Clock = std::chrono::steady_clock;
+using eprosima::fastrtps::rtps::SampleIdentity;
+
+std::string g_report_dir;  // --report-dir (overrides mission.report_dir)
+
+struct Inbox {
+  std::mutex m;
+  std::condition_variable cv;
+  std::deque<PlantView> states;
+  std::deque<EnergyView> energies;
+  std::deque<std::pair<PlanReply, SampleIdentity>> replies;
+  std::optional<std::string> optimizer_lost;  // its heartbeat said ERROR / STOPPED
+  bool optimizer_seen = false;
+  std::optional<std::string> plant_ended;
+  void push(auto&& f) {
+    {
+      std::lock_guard l(m);
+      f();
+    }
+    cv.notify_all();
+  }
+};
+
+PlantView view_of(const ecoflight::PlantState& s) {
+  PlantView v;
+  v.step = s.step();
+  v.sim_time_ns = s.sim_time_ns();
+  v.x = s.x();
+  v.last_input_radps2 = s.last_input_radps2();
+  v.mode = static_cast<int>(s.mode());
+  v.phase = static_cast<int>(s.phase());
+  v.airspeed_mps = s.airspeed_mps();
+  v.on_ground = s.on_ground();
+  v.trajectory_request_id = s.trajectory_request_id();
+  v.touchdown_count = s.touchdown_count();
+  v.touchdown_time_ns = s.touchdown_time_ns();
+  v.touchdown_vertical_speed_mps = s.touchdown_vertical_speed_mps();
+  v.touchdown_horizontal_speed_mps = s.touchdown_horizontal_speed_mps();
+  v.energy_cvode_eq28_J = s.energy_cvode_eq28_J();
+  return v;
+}
+
+ecoflight::TrajectoryRequest to_msg(const PlanRequest& p, std::uint32_t vehicle) {
+  ecoflight::TrajectoryRequest m;
+  m.vehicle_id(vehicle);
+  m.sim_time_ns(p.sim_time_ns);
+  m.step(p.step);
+  m.request_id(p.request_id);
+  m.x0(p.x0);
+  m.xf(p.xf);
+  for (std::size_t i = 0; i < 16; ++i) m.xf_free()[i] = p.xf_free[i];
+  m.tf_s(p.tf_s);
+  m.nodes(static_cast<std::uint32_t>(p.nodes));
+  m.landing_incentive(p.incentive);
+  m.incentive_decay_rate_pm2(0.0);  // the service's configured k
+  m.destination_m(p.destination_m);
+  m.mass_override_kg(0.0);
+  return m;
+}
+
+ecoflight::ModeCommand to_msg(const ModeOut& o, std::uint32_t vehicle) {
+  ecoflight::ModeCommand m;
+  m.vehicle_id(vehicle);
+  m.sim_time_ns(o.sim_time_ns);
+  m.step(o.step);
+  m.mode(static_cast<ecoflight::FlightMode>(o.mode));
+  m.phase(static_cast<ecoflight::FlightPhase>(o.phase));
+  m.altitude_m(o.altitude_m);
+  m.heading_rad(o.heading_rad);
+  m.airspeed_mps(o.airspeed_mps);
+  m.trajectory_request_id(o.trajectory_request_id);
+  m.target_x_m(o.target_x_m);
+  m.target_y_m(o.target_y_m);
+  m.command_id(o.command_id);
+  return m;
+}
+
+int run(edds::ServiceContext& ctx) {
+  Config cfg = ctx.config;
+  if (!g_report_dir.empty()) cfg.mission.report_dir = g_report_dir;
+  const bool lockstep = cfg.cosim.sim.time_mode == "lockstep";
+  const std::uint32_t vid = ctx.participant.settings().vehicle_id;
+  // Request ids: a per-run base (clock and pid), so a latched reply of an earlier run is never ours.
+  const std::uint64_t id_base =
+      ((static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()) & 0xFFFFFFFFFFull) << 20) ^
+      (static_cast<std::uint64_t>(::getpid()) << 8);
+  MissionCore core(cfg, lockstep, id_base);
+  const auto wall0 = Clock::now();
+  const auto wall = [&] { return std::chrono::duration<double>(Clock::now() - wall0).count(); };
+
+  auto& P = ctx.participant;
+  auto mode_writer = P.writer<ecoflight::ModeCommandPubSubType>(edds::topic::kModeCommand, edds::QosClass::Command);
+  auto request_writer = P.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
+  auto state_writer = P.writer<ecoflight::MissionStatePubSubType>(edds::topic::kMissionState, edds::QosClass::Latched);
+  std::map<std::uint64_t, SampleIdentity> sent;  // request id -> the request sample's identity
+
+  Inbox in;
+  edds::ReaderScope reader_scope(P);  // readers die before the inbox they fill
+  P.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry, [&](const ecoflight::PlantState& s) {
+    if (!core.due(s.step()) && lockstep) return;  // not a tick: nothing to answer
+    in.push([&] { in.states.push_back(view_of(s)); });
+  });
+  P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
+    EnergyView v{e.step(), e.sim_time_ns(), e.energy_eq28_J(), e.energy_phase_eq28_J(), e.energy_cruise_epm_J(),
+                 e.usable_energy_left_fraction(), e.state_of_charge(), e.total_power_eq28_W()};
+    in.push([&] {
+      if (in.energies.size() > 64) in.energies.pop_front();
+      in.energies.push_back(v);
+    });
+  });
+  P.reader_with_info<ecoflight::TrajectoryReplyPubSubType>(
+      edds::topic::kTrajectoryReply, edds::QosClass::Latched,
+      [&](const ecoflight::TrajectoryReply& r, const eprosima::fastdds::dds::SampleInfo& info) {
+        PlanReply p;
+        p.request_id = r.request_id();
+        p.status = static_cast<int>(r.status()) <= 4 ? static_cast<PlanStatus>(static_cast<int>(r.status())) : PlanStatus::Error;
+        p.reason = r.reason();
+        p.energy_J = r.energy_J();
+        p.iterations = r.iterations();
+        p.solve_time_s = r.solve_time_s();
+        p.times_s = r.node_times_s();
+        p.states.assign(r.states().begin(), r.states().end());
+        p.controls.assign(r.controls().begin(), r.controls().end());
+        in.push([&] { in.replies.emplace_back(std::move(p), info.related_sample_identity); });
+      });
+  P.reader<ecoflight::ServiceStatusPubSubType>(
+      edds::topic::kStatus, edds::QosClass::Latched,
+      [&](const ecoflight::ServiceStatus& s) {
+        const std::string service = s.service().to_string();
+        const auto st = s.state();
+        const bool ended = st == ecoflight::SERVICE_ERROR || st == ecoflight::SERVICE_STOPPED || st == ecoflight::SERVICE_FINISHED;
+        if (service == "trajectory_optimizer")
+          in.push([&] {
+            in.optimizer_seen = !ended;
+            if (ended) in.optimizer_lost = "the trajectory optimizer's heartbeat says " + std::string(st == ecoflight::SERVICE_ERROR ? "ERROR" : "it stopped") +
+                                           (s.detail().size() ? ": " + s.detail().to_string() : std::string());
+          });
+        if (service == "plant" && ended)
+          in.push([&] {
+            in.plant_ended = std::string(st == ecoflight::SERVICE_FINISHED ? "FINISHED" : st == ecoflight::SERVICE_ERROR ? "ERROR" : "STOPPED") +
+                             " at step " + std::to_string(s.step()) + (s.detail().size() ? ": " + s.detail().to_string() : std::string());
+          });
+      },
+      16);
+
+  std::map<std::uint64_t, ModeOut> answered;  // lockstep: answers of recent ticks (re-sent on repeats)
+  std::optional<std::uint64_t> final_step;    // set when done: exit once the plant moved past it
+  std::optional<Clock::time_point> done_at;
+  bool planning = false;
+  std::uint64_t last_tick = 0;
+
+  auto publish_state = [&](std::uint64_t step, std::int64_t t_ns, double along, double remaining) {
+    ecoflight::MissionState m;
+    m.vehicle_id(vid);
+    m.sim_time_ns(t_ns);
+    m.step(step);
+    m.phase(static_cast<ecoflight::MissionPhase>(static_cast<int>(core.phase())));
+    m.detail(core.detail().substr(0, 255));
+    m.trajectory_request_id(core.flown_request_id());
+    m.along_track_m(along);
+    m.remaining_m(remaining);
+    m.tracking_error_m(core.tracking_error_m());
+    m.predicted_energy_J(core.prediction().paper_models_J());
+    m.usable_energy_J(core.prediction().usable_J);
+    m.energy_verdict_ok(core.prediction().verdict_ok());
+    m.plan_wait_wall_s(core.report().plan_wait_wall_s);
+    state_writer.write(m);
+  };
+  auto wait_for_optimizer = [&](double timeout_s) {
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+    for (;;) {
+      eprosima::fastdds::dds::PublicationMatchedStatus st;
+      request_writer.raw()->get_publication_matched_status(st);
+      bool seen = false;
+      {
+        std::lock_guard l(in.m);
+        seen = in.optimizer_seen;
+      }
+      if (st.current_count > 0 && seen) return true;
+      if (Clock::now() >= deadline || edds::shutdown_requested()) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  };
+  auto handle = [&](MissionCore::Output out) -> void {
+    for (const auto& e : out.events) spdlog::info("{}", e);
+    for (const auto& r : out.requests) {
+      if (!wait_for_optimizer(cfg.mission.plan_timeout_s))
+        spdlog::warn("no trajectory optimizer on '{}' yet; request {} is sent anyway and may time out",
+                     P.topic_name(edds::topic::kTrajectoryRequest), r.request_id);
+      auto msg = to_msg(r, vid);
+      eprosima::fastrtps::rtps::WriteParams params;
+      if (!request_writer.write(msg, params)) spdlog::error("DDS refused trajectory request {}", r.request_id);
+      sent[r.request_id] = params.sample_identity();
+    }
+    if (out.answer) {
+      auto msg = to_msg(*out.answer, vid);
+      if (!mode_writer.write(msg)) spdlog::warn("DDS refused the mode command of step {}", out.answer->step);
+      answered[out.answer->step] = *out.answer;
+      while (answered.size() > 8) answered.erase(answered.begin());
+    }
+    const bool now_planning = core.waiting_for_plan() || core.deferred_step().has_value();
+    if (now_planning != planning) {
+      planning = now_planning;
+      ctx.heartbeat.set(planning ? edds::Heartbeat::State::Waiting : edds::Heartbeat::State::Running,
+                        planning ? core.waiting_detail(wall()) : std::string(to_string(core.phase())));
+    }
+    if (out.done && !final_step) {
+      final_step = last_tick;
+      done_at = Clock::now();
+      const auto& rep = core.report();
+      spdlog::info("mission {} at step {}: {}", to_string(rep.end_phase), rep.final_step, rep.end_reason);
+      if (core.exit_code() != exit_code::kOk)
+        ctx.heartbeat.set(edds::Heartbeat::State::Error, "mission aborted: " + rep.end_reason, core.exit_code());
+      std::cout << phase_table(rep, cfg) << std::flush;
+      if (rep.touched_down)
+        std::cout << "touchdown: " << rep.touchdown_position_error_m << " m from the pad, " << rep.touchdown_vertical_speed_mps
+                  << " m/s vertical, " << rep.touchdown_horizontal_speed_mps << " m/s horizontal\n";
+      if (!cfg.mission.report_dir.empty()) {
+        try {
+          write_report(cfg.mission.report_dir, rep, cfg, cfg.cosim.sim.time_mode);
+          spdlog::info("report written to {}/report.md", cfg.mission.report_dir);
+        } catch (const std::exception& e) {
+          spdlog::error("cannot write the report: {}", e.what());
+        }
+      }
+    }
+  };
+
+  ctx.heartbeat.set(edds::Heartbeat::State::Running, "pre-flight: waiting for the plant");
+  spdlog::info("{} mode, tick every {} steps; route {:.2f} m, landing from {:.2f} m along it; report {}", cfg.cosim.sim.time_mode,
+               core.period_steps(), core.route_length_m(), core.route_length_m() - cfg.mission.landing_distance_m,
+               cfg.mission.report_dir.empty() ? std::string("off") : cfg.mission.report_dir);
+  double last_status_wall = -1.0;
+  for (;;) {
+    if (edds::shutdown_requested()) return exit_code::kOk;
+    std::deque<PlantView> states;
+    std::deque<EnergyView> energies;
+    std::deque<std::pair<PlanReply, SampleIdentity>> replies;
+    std::optional<std::string> lost, plant_ended;
+    {
+      std::unique_lock l(in.m);
+      in.cv.wait_for(l, std::chrono::milliseconds(50),
+                     [&] { return !in.states.empty() || !in.replies.empty() || !in.energies.empty() || in.optimizer_lost || in.plant_ended; });
+      states.swap(in.states);
+      energies.swap(in.energies);
+      replies.swap(in.replies);
+      lost.swap(in.optimizer_lost);
+      plant_ended.swap(in.plant_ended);
+    }
+    for (const auto& e : energies) handle(core.on_energy(e));
+    for (auto& [rep, rel] : replies) {
+      const auto it = sent.find(rep.request_id);
+      if (it == sent.end()) continue;  // another client's, or an earlier run's
+      if (rel != SampleIdentity::unknown() && rel != it->second) continue;  // same id, other request
+      handle(core.on_reply(rep, wall()));
+    }
+    for (const auto& s : states) {
+      if (final_step) {
+        if (s.step > *final_step) return core.exit_code();  // the plant moved past our last answer
+        if (auto it = answered.find(s.step); it != answered.end()) {
+          auto msg = to_msg(it->second, vid);
+          mode_writer.write(msg);
+        }
+        continue;
+      }
+      if (!core.due(s.step)) continue;
+      if (lockstep) {
+        if (auto it = answered.find(s.step); it != answered.end()) {  // a re-send: repeat our answer
+          auto msg = to_msg(it->second, vid);
+          mode_writer.write(msg);
+          continue;
+        }
+        if (core.deferred_step() == s.step) continue;  // still planning
+        if (s.step < last_tick) continue;              // stale
+      }
+      last_tick = s.step;
+      handle(core.on_tick(s, wall()));
+      if (!final_step)
+        publish_state(s.step, s.sim_time_ns, core.along_track_m(s.x), core.route_length_m() - core.along_track_m(s.x));
+    }
+    if (lost && core.waiting_for_plan()) {
+      spdlog::warn("{}", *lost);
+      handle(core.on_optimizer_lost(*lost, wall()));
+    }
+    if (plant_ended && !final_step) {
+      spdlog::error("plant ended: {}", *plant_ended);
+      handle(core.on_plant_ended(*plant_ended));
+      return core.exit_code();
+    }
+    if (plant_ended && final_step) return core.exit_code();
+    handle(core.on_wall_clock(wall()));
+    if (planning && wall() - last_status_wall >= ctx.config.cosim.dds.heartbeat_period_s) {
+      last_status_wall = wall();
+      ctx.heartbeat.set(edds::Heartbeat::State::Waiting, core.waiting_detail(wall()));
+    }
+    // Done: wait (bounded) until the plant moved past the last answer, so its end is deterministic.
+    if (done_at && std::chrono::duration<double>(Clock::now() - *done_at).count() > cfg.cosim.sim.lockstep_timeout_s)
+      return core.exit_code();
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return ecoflight::dds::run_service(
+      "mission", "ecoflight mission: take-off, cruise and landing of the delivery flight (plans from the trajectory optimizer)", argc,
+      argv, [](CLI::App& app) { app.add_option("--report-dir", g_report_dir, "Write the mission report here (overrides mission.report_dir)"); },
+      run);
+}

@@ -1,0 +1,722 @@
+#include "mission_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "ecoflight/cruise.hpp"
+#include "ecoflight/exit_codes.hpp"
+#include "ecoflight/sim_clock.hpp"
+
+namespace ecoflight::mission {
+
+namespace {
+// IDL FlightMode / FlightPhase (= plant_core's PlantMode / PlantPhase).
+constexpr int kHold = 0, kCruise = 1, kTrajectory = 2, kIdle = 4, kLand = 5;
+constexpr int kPhaseHover = 0, kPhaseTakeoff = 1, kPhaseCruise = 2, kPhaseLanding = 3;
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr int kFinalAttempts = 3;  // final solves after a horizon search (each 1 resolution longer)
+
+std::string num(double v, int precision = 4) {
+  std::ostringstream o;
+  o.precision(precision);
+  o << v;
+  return o.str();
+}
+
+long plan_nodes_of(const Config& c) { return c.mission.plan_nodes > 0 ? c.mission.plan_nodes : c.optimizer.nodes; }
+
+BodyDrag drag_of(const std::string& s) {
+  if (s == "all_sections") return BodyDrag::AllSections;
+  if (s == "none") return BodyDrag::None;
+  return BodyDrag::Body;
+}
+}  // namespace
+
+const char* to_string(Phase p) {
+  switch (p) {
+    case Phase::Preflight: return "pre-flight";
+    case Phase::Takeoff: return "take-off";
+    case Phase::Cruise: return "cruise";
+    case Phase::Landing: return "landing";
+    case Phase::Landed: return "landed";
+    case Phase::Hold: return "hold";
+    case Phase::Aborted: return "aborted";
+  }
+  return "?";
+}
+
+const char* to_string(Purpose p) {
+  switch (p) {
+    case Purpose::Takeoff: return "take-off";
+    case Purpose::Landing: return "landing";
+    case Purpose::Prediction: return "landing (prediction)";
+  }
+  return "?";
+}
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Ok: return "OK";
+    case PlanStatus::MaxIterations: return "MAX_ITERATIONS";
+    case PlanStatus::Infeasible: return "INFEASIBLE";
+    case PlanStatus::Invalid: return "INVALID_REQUEST";
+    case PlanStatus::Error: return "ERROR";
+    case PlanStatus::Timeout: return "TIMEOUT";
+  }
+  return "?";
+}
+
+double PhaseRecord::tracking_rms_m() const {
+  return tracking_samples ? std::sqrt(tracking_sq_sum / static_cast<double>(tracking_samples)) : 0.0;
+}
+
+MissionCore::MissionCore(const Config& cfg, bool lockstep, std::uint64_t request_id_base)
+    : cfg_(cfg),
+      vehicle_(Vehicle::from(cfg.params)),
+      model_(QuadrotorModel::from(vehicle_)),
+      power_(MotorPowerModel::from(vehicle_)),
+      lockstep_(lockstep),
+      period_(0),
+      step_ns_(cfg.cosim.sim.step_ns),
+      next_id_(request_id_base) {
+  const auto& m = cfg_.mission;
+  try {
+    period_ = SimClock(step_ns_).steps_per(1.0 / m.rate_hz, "mission.rate_hz");
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError("mission.rate_hz", e.what());
+  }
+  const double dx = m.destination_x_m - m.origin_x_m, dy = m.destination_y_m - m.origin_y_m;
+  route_length_ = std::hypot(dx, dy);
+  if (route_length_ <= 0.0) throw ConfigError("mission.destination_x_m", "the destination pad is the origin pad");
+  ux_ = dx / route_length_, uy_ = dy / route_length_;
+  heading_ = std::atan2(uy_, ux_);
+  if (m.takeoff_distance_m + m.landing_distance_m >= route_length_)
+    throw ConfigError("mission.landing_distance_m", "take-off (" + num(m.takeoff_distance_m) + " m) and landing (" +
+                                                        num(m.landing_distance_m) + " m) leave no cruise on a " +
+                                                        num(route_length_) + " m route");
+  if (m.tf_search_max_s <= m.takeoff_tf_s && m.infeasible_policy == "shortest_feasible_tf")
+    throw ConfigError("mission.tf_search_max_s", "must exceed mission.takeoff_tf_s for the horizon search");
+  realtime_lead_s_ = m.realtime_plan_lead_s * cfg_.cosim.sim.speed_factor;
+  report_.prediction.usable_J = vehicle_.d.usable_energy_J;
+  desired_.command_id = 0;
+}
+
+bool MissionCore::due(std::uint64_t step) const {
+  if (lockstep_) return step % period_ == 0;
+  return step >= next_tick_;
+}
+
+double MissionCore::along_track_m(const std::array<double, 16>& x) const {
+  return (x[sx::X] - cfg_.mission.origin_x_m) * ux_ + (x[sx::Y] - cfg_.mission.origin_y_m) * uy_;
+}
+
+std::uint64_t MissionCore::flown_request_id() const { return flown_ ? flown_->request_id : 0; }
+
+int MissionCore::exit_code() const { return aborted_code_; }
+
+std::string MissionCore::waiting_detail(double wall_s) const {
+  if (!outstanding_) return "";
+  const auto& r = outstanding_->request;
+  return "planning " + std::string(to_string(r.purpose)) + (r.probe ? " probe" : "") + " (request " + std::to_string(r.request_id) +
+         ", tf " + num(r.tf_s) + " s, N " + std::to_string(r.nodes) + "), waited " + num(wall_s - outstanding_->sent_wall_s, 3) + " s";
+}
+
+// ------------------------------------------------------------------------------------- helpers
+
+ModeOut MissionCore::mode(std::uint64_t step, std::int64_t t_ns, int plant_mode, int flight_phase) {
+  ModeOut o;
+  o.step = step;
+  o.sim_time_ns = t_ns;
+  o.mode = plant_mode;
+  o.phase = flight_phase;
+  o.altitude_m = cfg_.mission.cruise_altitude_m;
+  o.heading_rad = heading_;
+  o.target_x_m = kNan, o.target_y_m = kNan;
+  o.command_id = ++command_id_;
+  return o;
+}
+
+ModeOut MissionCore::hold_or_idle(const PlantView& s) {
+  return mode(s.step, s.sim_time_ns, s.on_ground ? kIdle : kHold, kPhaseHover);
+}
+
+void MissionCore::enter(Phase p, const PlantView& s, const std::string& why, Output& out) {
+  if (!report_.phases.empty()) close_phase(s);
+  out.events.push_back(std::string("phase ") + to_string(phase_) + " -> " + to_string(p) + " at step " + std::to_string(s.step) + " (t = " +
+                       num(ns_to_s(s.sim_time_ns), 6) + " s): " + why);
+  phase_ = p;
+  detail_ = why;
+  PhaseRecord r;
+  r.phase = p;
+  r.start_step = r.end_step = s.step;
+  r.start_ns = r.end_ns = s.sim_time_ns;
+  r.energy_start_J = r.energy_end_J = s.energy_cvode_eq28_J;
+  r.along_track_m = 0.0;
+  r.usable_fraction_end = 1.0 - s.energy_cvode_eq28_J / vehicle_.d.usable_energy_J;
+  report_.phases.push_back(r);
+}
+
+void MissionCore::close_phase(const PlantView& s) {
+  PhaseRecord& r = report_.phases.back();
+  r.end_step = s.step;
+  r.end_ns = s.sim_time_ns;
+  r.energy_end_J = s.energy_cvode_eq28_J;
+  r.usable_fraction_end = 1.0 - s.energy_cvode_eq28_J / vehicle_.d.usable_energy_J;
+}
+
+void MissionCore::update_phase_stats(const PlantView& s) {
+  if (report_.phases.empty()) return;
+  PhaseRecord& r = report_.phases.back();
+  if (last_state_) {
+    r.ground_distance_m += std::hypot(s.x[sx::X] - last_state_->x[sx::X], s.x[sx::Y] - last_state_->x[sx::Y]);
+    r.along_track_m += along_track_m(s.x) - along_track_m(last_state_->x);
+  }
+  last_tracking_error_ = 0.0;
+  if (flown_ && (phase_ == Phase::Takeoff || phase_ == Phase::Landing) && s.mode == kTrajectory &&
+      s.trajectory_request_id == flown_->request_id) {
+    if (auto p = plan_position(*flown_, flown_start_ns_, s.sim_time_ns)) {
+      const double e = std::hypot(std::hypot(s.x[0] - (*p)[0], s.x[1] - (*p)[1]), s.x[2] - (*p)[2]);
+      last_tracking_error_ = e;
+      r.tracking_sq_sum += e * e;
+      r.tracking_max_m = std::max(r.tracking_max_m, e);
+      ++r.tracking_samples;
+    }
+  }
+  close_phase(s);
+}
+
+std::optional<std::array<double, 3>> MissionCore::plan_position(const PlanReply& plan, std::int64_t start_ns, std::int64_t t_ns) const {
+  const auto& T = plan.times_s;
+  if (T.size() < 2) return std::nullopt;
+  const double t = std::clamp(ns_to_s(t_ns - start_ns) + T.front(), T.front(), T.back());
+  std::size_t i = static_cast<std::size_t>(std::upper_bound(T.begin(), T.end(), t) - T.begin());
+  i = std::clamp<std::size_t>(i, 1, T.size() - 1);
+  const double a = (t - T[i - 1]) / (T[i] - T[i - 1]);
+  std::array<double, 3> p{};
+  for (std::size_t k = 0; k < 3; ++k) p[k] = (1 - a) * plan.states[i - 1][k] + a * plan.states[i][k];
+  return p;
+}
+
+double MissionCore::eq28_power_W(const PlantView& s) const {
+  double p = 0.0;
+  for (int i = 0; i < 4; ++i) p += power_.power_W(s.x[static_cast<std::size_t>(sx::W1 + i)], s.last_input_radps2[static_cast<std::size_t>(i)]);
+  return p + vehicle_.p.energy.avionics_power_W;
+}
+
+double MissionCore::gate_descent_speed() const {
+  const auto& pl = cfg_.cosim.plant;
+  return std::min(pl.land_max_descent_mps, pl.land_touchdown_speed_mps + cfg_.mission.landing_gate_height_m / pl.land_time_constant_s);
+}
+
+std::array<double, 16> MissionCore::gate_state() const {
+  std::array<double, 16> xf{};
+  xf[sx::X] = cfg_.mission.destination_x_m;
+  xf[sx::Y] = cfg_.mission.destination_y_m;
+  xf[sx::Z] = cfg_.mission.landing_gate_height_m;
+  xf[sx::VZ] = -gate_descent_speed();
+  return xf;  // level, no rates; yaw and motor speeds are left free (landing_request)
+}
+
+PlanRequest MissionCore::takeoff_request(const Search& sr, double tf, long nodes) {
+  const auto& m = cfg_.mission;
+  PlanRequest r;
+  r.purpose = Purpose::Takeoff;
+  r.step = sr.step;
+  r.sim_time_ns = sr.start_ns;
+  r.x0 = sr.x0;
+  // Eq. (31), along the route: 200 m out, 200 m up, 11 m/s, pitched 0.3 rad, motors 1172.3 rad/s.
+  r.xf = {};
+  r.xf[sx::X] = m.origin_x_m + ux_ * m.takeoff_distance_m;
+  r.xf[sx::Y] = m.origin_y_m + uy_ * m.takeoff_distance_m;
+  r.xf[sx::Z] = m.cruise_altitude_m;
+  r.xf[sx::VX] = ux_ * m.takeoff_speed_mps;
+  r.xf[sx::VY] = uy_ * m.takeoff_speed_mps;
+  r.xf[sx::THETA] = m.takeoff_pitch_rad;
+  r.xf[sx::PSI] = heading_;
+  for (int i = 0; i < 4; ++i) r.xf[static_cast<std::size_t>(sx::W1 + i)] = m.takeoff_motor_speed_radps;
+  r.xf_free = {};
+  r.tf_s = tf;
+  r.nodes = nodes;
+  r.incentive = false;  // the paper sets the factor to 1 for take-off
+  r.destination_m = {r.xf[0], r.xf[1], r.xf[2]};
+  return r;
+}
+
+PlanRequest MissionCore::landing_request(const Search& sr, double tf, long nodes) {
+  const auto& m = cfg_.mission;
+  PlanRequest r;
+  r.purpose = sr.purpose;
+  r.step = sr.step;
+  r.sim_time_ns = sr.start_ns;
+  r.x0 = sr.x0;
+  r.xf = gate_state();
+  r.xf_free = {};
+  r.xf_free[sx::PSI] = true;
+  for (int i = 0; i < 4; ++i) r.xf_free[static_cast<std::size_t>(sx::W1 + i)] = true;
+  r.tf_s = tf;
+  r.nodes = nodes;
+  r.incentive = m.landing_incentive;
+  r.destination_m = {m.destination_x_m, m.destination_y_m, 0.0};  // eq. (17): the pad itself
+  return r;
+}
+
+void MissionCore::send(PlanRequest r, double wall_s, Output& out, int attempt) {
+  r.request_id = ++next_id_;
+  PlanRecord rec;
+  rec.request = r;
+  report_.plans.push_back(rec);
+  outstanding_ = Outstanding{r, wall_s, attempt, report_.plans.size() - 1};
+  out.events.push_back("request " + std::to_string(r.request_id) + ": " + to_string(r.purpose) + (r.probe ? " probe" : "") + ", tf " +
+                       num(r.tf_s) + " s, N " + std::to_string(r.nodes) + (attempt ? " (attempt " + std::to_string(attempt + 1) + ")" : ""));
+  out.requests.push_back(r);
+}
+
+// --------------------------------------------------------------------------------------- ticks
+
+MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
+  Output out;
+  if (!lockstep_) next_tick_ = s.step + period_;
+  if (done_) {
+    out.answer = desired_;
+    out.answer->step = s.step, out.answer->sim_time_ns = s.sim_time_ns;
+    out.done = true;
+    return out;
+  }
+  if (deferred_) return out;  // lockstep: the plant holds this step until the plan is here
+  if (!started_) {
+    started_ = true;
+    last_state_ = s;
+    enter(Phase::Preflight, s, "first plant state: " + std::string(s.on_ground ? "on the ground" : "airborne") + " at x " +
+                                   num(s.x[0], 6) + " y " + num(s.x[1], 6) + " z " + num(s.x[2], 6),
+          out);
+    desired_ = hold_or_idle(s);
+    // The prediction's landing plan first, then the take-off (the plant keeps the newest replies).
+    send(prediction_request(), wall_s, out);
+    if (lockstep_) {
+      deferred_ = s.step, deferred_state_ = s;
+    } else {
+      out.answer = desired_;
+    }
+    return out;
+  }
+  update_phase_stats(s);
+  report_.ticks.push_back(TickRecord{s.step, s.sim_time_ns, phase_, {s.x[0], s.x[1], s.x[2]}, s.airspeed_mps, along_track_m(s.x),
+                                     last_tracking_error_, s.energy_cvode_eq28_J,
+                                     1.0 - s.energy_cvode_eq28_J / vehicle_.d.usable_energy_J, eq28_power_W(s)});
+  const auto& m = cfg_.mission;
+  const double t = ns_to_s(s.sim_time_ns);
+  switch (phase_) {
+    case Phase::Takeoff:
+      if (flown_ && s.sim_time_ns - flown_start_ns_ >= s_to_ns(flown_->times_s.back())) {
+        desired_ = mode(s.step, s.sim_time_ns, kCruise, kPhaseCruise);
+        desired_.airspeed_mps = s.airspeed_mps;
+        desired_.target_x_m = m.origin_x_m, desired_.target_y_m = m.origin_y_m;  // the corridor line
+        enter(Phase::Cruise, s,
+              "take-off plan flown (" + num(flown_->times_s.back()) + " s); cruise regulator takes over at " + num(s.airspeed_mps) + " m/s",
+              out);
+        flown_.reset();
+      }
+      break;
+    case Phase::Cruise: {
+      const double along = along_track_m(s.x);
+      const double start_at = route_length_ - m.landing_distance_m;
+      const double v_along = s.x[sx::VX] * ux_ + s.x[sx::VY] * uy_;
+      const double lead = lockstep_ ? 0.0 : realtime_lead_s_;
+      if (along + v_along * lead >= start_at) {
+        std::array<double, 16> x0 = s.x;
+        x0[sx::X] += s.x[sx::VX] * lead, x0[sx::Y] += s.x[sx::VY] * lead, x0[sx::Z] += s.x[sx::VZ] * lead;
+        const std::int64_t start_ns = s.sim_time_ns + s_to_ns(lead);
+        enter(Phase::Landing, s, "landing start reached at " + num(along, 7) + " m along the route (" + num(route_length_ - along, 5) +
+                                     " m to the pad); planning from the live state",
+              out);
+        touchdowns_at_landing_start_ = s.touchdown_count;
+        start_search(Purpose::Landing, s, start_ns, x0, wall_s, out);
+        if (lockstep_) deferred_ = s.step, deferred_state_ = s;
+      }
+      break;
+    }
+    case Phase::Landing:
+      if (flown_ && desired_.mode == kTrajectory && s.sim_time_ns - flown_start_ns_ >= s_to_ns(flown_->times_s.back())) {
+        desired_ = mode(s.step, s.sim_time_ns, kLand, kPhaseLanding);
+        desired_.target_x_m = m.destination_x_m, desired_.target_y_m = m.destination_y_m;
+        out.events.push_back("landing plan flown; land mode over the pad from z = " + num(s.x[sx::Z], 4) + " m at " + num(s.x[sx::VZ], 3) +
+                             " m/s");
+      }
+      if (s.on_ground && s.mode == kIdle && s.touchdown_count > touchdowns_at_landing_start_) {
+        report_.touched_down = true;
+        report_.touchdown_time_ns = s.touchdown_time_ns;
+        report_.touchdown_vertical_speed_mps = s.touchdown_vertical_speed_mps;
+        report_.touchdown_horizontal_speed_mps = s.touchdown_horizontal_speed_mps;
+        report_.touchdown_position_error_m = std::hypot(s.x[sx::X] - m.destination_x_m, s.x[sx::Y] - m.destination_y_m);
+        desired_ = mode(s.step, s.sim_time_ns, kIdle, kPhaseHover);
+        landed_ns_ = s.sim_time_ns;
+        enter(Phase::Landed, s,
+              "touchdown at t = " + num(ns_to_s(s.touchdown_time_ns), 6) + " s, " + num(report_.touchdown_position_error_m, 3) +
+                  " m from the pad, " + num(s.touchdown_vertical_speed_mps, 3) + " m/s down",
+              out);
+        flown_.reset();
+      }
+      break;
+    case Phase::Landed:
+      if (s.sim_time_ns - landed_ns_ >= s_to_ns(m.post_landing_s)) {
+        // The final tick waits for the monitor's state of this very step (deterministic totals).
+        if (energy_ && energy_->step >= s.step) {
+          last_state_ = s;
+          finish(out);
+        } else {
+          final_pending_ = true;
+          deferred_ = s.step, deferred_state_ = s;
+          last_state_ = s;
+          return out;
+        }
+      }
+      break;
+    case Phase::Hold:
+      // Real time: a landing plan came late; re-plan once the vehicle hovers.
+      if (!outstanding_ && std::hypot(std::hypot(s.x[sx::VX], s.x[sx::VY]), s.x[sx::VZ]) < 0.3) {
+        const std::int64_t start_ns = s.sim_time_ns + s_to_ns(realtime_lead_s_);
+        enter(Phase::Landing, s, "hovering; re-planning the landing from here", out);
+        touchdowns_at_landing_start_ = s.touchdown_count;
+        start_search(Purpose::Landing, s, start_ns, s.x, wall_s, out);
+      }
+      break;
+    default: break;
+  }
+  (void)t;
+  last_state_ = s;
+  if (!deferred_) {
+    out.answer = desired_;
+    if (lockstep_ || desired_.mode != kTrajectory) out.answer->step = s.step, out.answer->sim_time_ns = s.sim_time_ns;
+  }
+  out.done = done_;
+  return out;
+}
+
+// ------------------------------------------------------------------------------------ planning
+
+PlanRequest MissionCore::prediction_request() {
+  const auto& m = cfg_.mission;
+  const auto opt = epm_minimum(vehicle_, downwash_from_string(cfg_.cosim.energy_monitor.downwash));
+  const double s0 = route_length_ - m.landing_distance_m;
+  const Eigen::Vector3d p(m.origin_x_m + ux_ * s0, m.origin_y_m + uy_ * s0, m.cruise_altitude_m);
+  const QuadState<double> x = level_flight_trim(model_, drag_of(cfg_.cosim.plant.drag_model), opt.airspeed_mps, heading_, p,
+                                                Eigen::Vector3d::Zero());
+  Search sr{};
+  sr.purpose = Purpose::Prediction;
+  sr.step = 0;
+  sr.start_ns = 0;
+  for (int i = 0; i < 16; ++i) sr.x0[static_cast<std::size_t>(i)] = x[i];
+  auto& pr = report_.prediction;
+  pr.cruise_airspeed_mps = opt.airspeed_mps;
+  pr.cruise_epm_Jpm = opt.epm_Jpm;
+  pr.cruise_distance_m = route_length_ - m.takeoff_distance_m - m.landing_distance_m;
+  pr.cruise_epm_J = opt.epm_Jpm * pr.cruise_distance_m;
+  pr.cruise_eq28_W = 4.0 * power_.power_W(x[sx::W1], 0.0);
+  pr.cruise_eq28_J = pr.cruise_eq28_W * pr.cruise_distance_m / opt.airspeed_mps;
+  // Land mode from the gate: |z'| = min(v_max, v_td + z / tau); the time is the integral of dz / |z'|.
+  const auto& pl = cfg_.cosim.plant;
+  const double h = m.landing_gate_height_m, vtd = pl.land_touchdown_speed_mps, tau = pl.land_time_constant_s, vmax = pl.land_max_descent_mps;
+  const double z_cap = std::max(tau * (vmax - vtd), 0.0);
+  pr.land_mode_s = h <= z_cap ? tau * std::log((vtd + h / tau) / vtd) : tau * std::log(vmax / vtd) + (h - z_cap) / vmax;
+  pr.land_mode_J = 4.0 * power_.power_W(vehicle_.d.hover_speed_radps, 0.0) * pr.land_mode_s;
+  return landing_request(sr, m.landing_tf_s, plan_nodes_of(cfg_));
+}
+
+void MissionCore::start_search(Purpose p, const PlantView& s, std::int64_t start_ns, const std::array<double, 16>& x0, double wall_s,
+                               Output& out) {
+  Search sr{};
+  sr.purpose = p;
+  sr.step = lockstep_ ? s.step : static_cast<std::uint64_t>(start_ns / step_ns_);
+  sr.start_ns = start_ns;
+  sr.x0 = x0;
+  sr.tf_first = p == Purpose::Takeoff ? cfg_.mission.takeoff_tf_s : cfg_.mission.landing_tf_s;
+  sr.stage = Search::FirstProbe;
+  search_ = sr;
+  // A coarse probe first: it tells an infeasible horizon (the paper's 22 s take-off) in a fraction
+  // of the time the full solve takes to prove it.
+  const long n = cfg_.mission.tf_search_nodes;
+  PlanRequest q = p == Purpose::Takeoff ? takeoff_request(*search_, sr.tf_first, n) : landing_request(*search_, sr.tf_first, n);
+  q.probe = true;
+  send(q, wall_s, out);
+}
+
+void MissionCore::search_next(double wall_s, Output& out) {
+  Search& sr = *search_;
+  const auto& m = cfg_.mission;
+  auto make = [&](double tf, long nodes, bool probe) {
+    PlanRequest r = sr.purpose == Purpose::Takeoff ? takeoff_request(sr, tf, nodes) : landing_request(sr, tf, nodes);
+    r.probe = probe;
+    return r;
+  };
+  if (sr.hi - sr.lo <= m.tf_search_resolution_s) {
+    sr.stage = Search::Final;
+    send(make(sr.hi + m.tf_margin_s, plan_nodes_of(cfg_), false), wall_s, out);
+  } else {
+    sr.stage = Search::Bisect;
+    sr.mid = 0.5 * (sr.lo + sr.hi);
+    send(make(sr.mid, m.tf_search_nodes, true), wall_s, out);
+  }
+}
+
+void MissionCore::search_reply(const PlanReply& r, double wall_s, Output& out) {
+  Search& sr = *search_;
+  const auto& m = cfg_.mission;
+  const bool ok = r.status == PlanStatus::Ok;
+  const std::string what = std::string(to_string(sr.purpose));
+  if (r.status == PlanStatus::Invalid) return abort(what + " request rejected by the optimizer: " + r.reason, out);
+  switch (sr.stage) {
+    case Search::FirstProbe:
+      if (ok) {
+        sr.stage = Search::FirstFinal;
+        send(sr.purpose == Purpose::Takeoff ? takeoff_request(sr, sr.tf_first, plan_nodes_of(cfg_))
+                                            : landing_request(sr, sr.tf_first, plan_nodes_of(cfg_)),
+             wall_s, out);
+        return;
+      }
+      [[fallthrough]];
+    case Search::FirstFinal:
+      if (ok) return plan_ready(r, wall_s, out);
+      sr.note = what + " at tf = " + num(sr.tf_first) + " s: " + to_string(r.status) + " on " + std::to_string(r.times_s.size()) +
+                " nodes (" + r.reason + ", " + std::to_string(r.iterations) + " iterations)";
+      if (m.infeasible_policy == "abort") return abort(sr.note + "; mission.infeasible_policy = abort", out);
+      sr.stage = Search::ProbeMax;
+      {
+        PlanRequest q = sr.purpose == Purpose::Takeoff ? takeoff_request(sr, m.tf_search_max_s, m.tf_search_nodes)
+                                                       : landing_request(sr, m.tf_search_max_s, m.tf_search_nodes);
+        q.probe = true;
+        out.events.push_back(sr.note + "; searching the shortest feasible horizon in [" + num(sr.tf_first) + ", " + num(m.tf_search_max_s) +
+                             "] s on " + std::to_string(m.tf_search_nodes) + "-node probes");
+        send(q, wall_s, out);
+      }
+      return;
+    case Search::ProbeMax:
+      if (!ok)
+        return abort(sr.note + "; no feasible " + what + " up to tf = " + num(m.tf_search_max_s) + " s either (" + to_string(r.status) + ")", out);
+      sr.lo = sr.tf_first, sr.hi = m.tf_search_max_s;
+      return search_next(wall_s, out);
+    case Search::Bisect:
+      (ok ? sr.hi : sr.lo) = sr.mid;
+      return search_next(wall_s, out);
+    case Search::Final:
+      if (ok) {
+        sr.note += "; shortest feasible horizon in (" + num(sr.lo) + ", " + num(sr.hi) + "] s on " + std::to_string(m.tf_search_nodes) +
+                   "-node probes; flown: tf = " + num(r.times_s.empty() ? 0.0 : r.times_s.back()) + " s";
+        return plan_ready(r, wall_s, out);
+      }
+      if (++sr.final_attempts >= kFinalAttempts)
+        return abort(sr.note + "; the final " + std::to_string(plan_nodes_of(cfg_)) + "-node solve failed " +
+                         std::to_string(kFinalAttempts) + " times (last: " + to_string(r.status) + ", " + r.reason + ")",
+                     out);
+      sr.hi += m.tf_search_resolution_s;
+      sr.lo = sr.hi - m.tf_search_resolution_s;
+      out.events.push_back("final " + what + " solve " + to_string(r.status) + "; trying " + num(sr.hi + m.tf_margin_s) + " s");
+      {
+        PlanRequest q = sr.purpose == Purpose::Takeoff ? takeoff_request(sr, sr.hi + m.tf_margin_s, plan_nodes_of(cfg_))
+                                                       : landing_request(sr, sr.hi + m.tf_margin_s, plan_nodes_of(cfg_));
+        send(q, wall_s, out);
+      }
+      return;
+  }
+}
+
+void MissionCore::finish_prediction(const PlanReply* landing) {
+  auto& pr = report_.prediction;
+  pr.landing_known = landing && landing->status == PlanStatus::Ok;
+  pr.landing_ocp_J = pr.landing_known ? landing->energy_J : 0.0;
+  prediction_done_ = true;
+}
+
+void MissionCore::plan_ready(const PlanReply& r, double wall_s, Output& out) {
+  const Search sr = *search_;
+  search_.reset();
+  const PlantView s = deferred_state_ ? *deferred_state_ : (last_state_ ? *last_state_ : PlantView{});
+  if (!lockstep_ && last_state_ && last_state_->sim_time_ns >= sr.start_ns) {
+    // Real time: the plan starts in the past. Ask again with twice the lead.
+    ++report_.late_plans;
+    realtime_lead_s_ *= 2.0;
+    out.events.push_back(std::string(to_string(sr.purpose)) + " plan " + std::to_string(r.request_id) + " came " +
+                         num(ns_to_s(last_state_->sim_time_ns - sr.start_ns), 3) + " s (sim) after its start; lead now " +
+                         num(realtime_lead_s_, 3) + " s (sim)");
+    if (report_.late_plans > static_cast<std::uint32_t>(cfg_.mission.plan_retries) + 2)
+      return abort("plans keep coming after their start (" + std::to_string(report_.late_plans) + " late)", out);
+    const PlantView& now = *last_state_;
+    if (sr.purpose == Purpose::Landing && !now.on_ground) {
+      desired_ = mode(now.step, now.sim_time_ns, kHold, kPhaseLanding);
+      enter(Phase::Hold, now, "landing plan late; hovering to re-plan", out);
+      return;
+    }
+    std::array<double, 16> x0 = now.x;
+    start_search(sr.purpose, now, now.sim_time_ns + s_to_ns(realtime_lead_s_), x0, wall_s, out);
+    search_->tf_first = r.times_s.empty() ? search_->tf_first : r.times_s.back();
+    return;
+  }
+  flown_ = r;
+  flown_start_ns_ = sr.start_ns;
+  const std::uint64_t start_step = lockstep_ ? s.step : sr.step;
+  if (sr.purpose == Purpose::Takeoff) {
+    report_.takeoff_plan = r;
+    report_.takeoff_plan_start_ns = sr.start_ns;
+    report_.takeoff_policy_note = sr.note.empty() ? "take-off at the requested tf = " + num(sr.tf_first) + " s: feasible" : sr.note;
+    report_.prediction.takeoff_ocp_J = r.energy_J;
+    const auto& pr = report_.prediction;
+    const std::string verdict = std::string(pr.verdict_ok() ? "within" : "ABOVE") + " the usable " + num(pr.usable_J, 6) + " J";
+    out.events.push_back("energy prediction (eq. 28 for the OCPs, EPM for the cruise): " + num(pr.paper_models_J(), 6) + " J, " + verdict +
+                         "; eq. 28 throughout: " + num(pr.eq28_only_J(), 6) + " J");
+    if (!pr.verdict_ok() && cfg_.mission.energy_verdict == "abort")
+      return abort("energy prediction " + num(pr.paper_models_J(), 6) + " J exceeds the usable " + num(pr.usable_J, 6) +
+                       " J (mission.energy_verdict = abort)",
+                   out);
+    desired_ = mode(start_step, sr.start_ns, kTrajectory, kPhaseTakeoff);
+    desired_.trajectory_request_id = r.request_id;
+    enter(Phase::Takeoff, s, "take-off plan " + std::to_string(r.request_id) + ": " + num(r.energy_J, 7) + " J over " + num(r.times_s.back()) + " s",
+          out);
+  } else {
+    report_.landing_plan = r;
+    report_.landing_plan_start_ns = sr.start_ns;
+    report_.landing_policy_note = sr.note.empty() ? "landing at the requested tf = " + num(sr.tf_first) + " s: feasible" : sr.note;
+    desired_ = mode(start_step, sr.start_ns, kTrajectory, kPhaseLanding);
+    desired_.trajectory_request_id = r.request_id;
+    out.events.push_back("landing plan " + std::to_string(r.request_id) + ": " + num(r.energy_J, 7) + " J over " + num(r.times_s.back()) +
+                         " s to the gate " + num(cfg_.mission.landing_gate_height_m) + " m over the pad");
+    if (phase_ != Phase::Landing) enter(Phase::Landing, s, "landing plan ready", out);
+  }
+  if (lockstep_ && deferred_) {
+    out.answer = desired_;
+    deferred_.reset();
+    deferred_state_.reset();
+  } else if (!lockstep_) {
+    out.answer = desired_;
+  }
+}
+
+MissionCore::Output MissionCore::on_reply(const PlanReply& r, double wall_s) {
+  Output out;
+  if (!outstanding_ || outstanding_->request.request_id != r.request_id) return out;  // not ours, or timed out already
+  PlanRecord& rec = report_.plans[outstanding_->record];
+  rec.status = r.status;
+  rec.reason = r.reason;
+  rec.energy_J = r.energy_J;
+  rec.iterations = r.iterations;
+  rec.solve_time_s = r.solve_time_s;
+  rec.wait_wall_s = wall_s - outstanding_->sent_wall_s;
+  rec.answered = true;
+  report_.plan_wait_wall_s += rec.wait_wall_s;
+  const PlanRequest req = outstanding_->request;
+  outstanding_.reset();
+  out.events.push_back("reply " + std::to_string(r.request_id) + ": " + to_string(r.status) + " (" + r.reason + "), " + num(r.energy_J, 7) +
+                       " J, " + std::to_string(r.iterations) + " iterations, solve " + num(r.solve_time_s, 3) + " s, waited " +
+                       num(rec.wait_wall_s, 3) + " s");
+  if (done_) return out;
+  if (req.purpose == Purpose::Prediction) {
+    finish_prediction(&r);
+    if (r.status != PlanStatus::Ok) out.events.push_back("the prediction's landing plan failed; the prediction leaves the landing out");
+    const PlantView s = deferred_state_ ? *deferred_state_ : *last_state_;
+    start_search(Purpose::Takeoff, s, lockstep_ ? s.sim_time_ns : s.sim_time_ns + s_to_ns(realtime_lead_s_), s.x, wall_s, out);
+    return out;
+  }
+  if (search_) search_reply(r, wall_s, out);
+  out.done = done_;
+  return out;
+}
+
+MissionCore::Output MissionCore::on_plant_ended(const std::string& why) {
+  Output out;
+  if (done_) return out;
+  abort("the plant ended before the mission: " + why, out);
+  return out;
+}
+
+MissionCore::Output MissionCore::on_optimizer_lost(const std::string& why, double wall_s) {
+  if (!outstanding_ || done_) return {};
+  return on_wall_clock_impl(wall_s, why);
+}
+
+MissionCore::Output MissionCore::on_wall_clock(double wall_s) {
+  if (!outstanding_ || done_) return {};
+  if (wall_s - outstanding_->sent_wall_s < cfg_.mission.plan_timeout_s) return {};
+  return on_wall_clock_impl(wall_s, "no reply within " + num(cfg_.mission.plan_timeout_s) + " s");
+}
+
+MissionCore::Output MissionCore::on_wall_clock_impl(double wall_s, const std::string& reason) {
+  Output out;
+  PlanRecord& rec = report_.plans[outstanding_->record];
+  rec.status = PlanStatus::Timeout;
+  rec.reason = reason;
+  rec.wait_wall_s = wall_s - outstanding_->sent_wall_s;
+  report_.plan_wait_wall_s += rec.wait_wall_s;
+  const Outstanding o = *outstanding_;
+  outstanding_.reset();
+  if (o.attempt < cfg_.mission.plan_retries) {
+    out.events.push_back("request " + std::to_string(o.request.request_id) + " failed after " + num(rec.wait_wall_s, 3) + " s (" + reason +
+                         "); retrying");
+    send(o.request, wall_s, out, o.attempt + 1);
+    return out;
+  }
+  const std::string why = "no reply from the trajectory optimizer to the " + std::string(to_string(o.request.purpose)) + " request " +
+                          std::to_string(o.request.request_id) + " (" + reason + "; " + std::to_string(o.attempt + 1) + " attempts)";
+  if (o.request.purpose == Purpose::Prediction) {
+    out.events.push_back(why + "; the prediction leaves the landing out");
+    finish_prediction(nullptr);
+    const PlantView s = deferred_state_ ? *deferred_state_ : *last_state_;
+    start_search(Purpose::Takeoff, s, lockstep_ ? s.sim_time_ns : s.sim_time_ns + s_to_ns(realtime_lead_s_), s.x, wall_s, out);
+    return out;
+  }
+  abort(why, out);
+  return out;
+}
+
+MissionCore::Output MissionCore::on_energy(const EnergyView& e) {
+  Output out;
+  if (!energy_ || e.step >= energy_->step) energy_ = e;
+  if (final_pending_ && deferred_ && e.step >= *deferred_) {
+    final_pending_ = false;
+    finish(out);
+  }
+  return out;
+}
+
+void MissionCore::abort(const std::string& why, Output& out) {
+  const PlantView s = deferred_state_ ? *deferred_state_ : (last_state_ ? *last_state_ : PlantView{});
+  search_.reset();
+  outstanding_.reset();
+  desired_ = hold_or_idle(s);
+  enter(Phase::Aborted, s, why, out);
+  report_.end_phase = Phase::Aborted;
+  report_.end_reason = why;
+  aborted_code_ = exit_code::kMissionAborted;
+  if (!report_.phases.empty()) close_phase(s);
+  report_.final_step = s.step;
+  report_.final_plant_energy_J = s.energy_cvode_eq28_J;
+  if (energy_) report_.final_energy = energy_;
+  done_ = true;
+  out.done = true;
+  if (deferred_) {
+    out.answer = desired_;
+    out.answer->step = s.step, out.answer->sim_time_ns = s.sim_time_ns;
+    deferred_.reset();
+    deferred_state_.reset();
+  }
+}
+
+void MissionCore::finish(Output& out) {
+  const PlantView& s = *last_state_;
+  close_phase(s);
+  report_.end_phase = Phase::Landed;
+  report_.end_reason = "landed";
+  report_.final_step = s.step;
+  report_.final_plant_energy_J = s.energy_cvode_eq28_J;
+  report_.final_energy = energy_;
+  out.events.push_back("mission complete at step " + std::to_string(s.step) + " (t = " + num(ns_to_s(s.sim_time_ns), 6) +
+                       " s): eq. 28 energy " + num(s.energy_cvode_eq28_J, 8) + " J (plant), " +
+                       (energy_ ? num(energy_->energy_eq28_J, 8) : std::string("?")) + " J (monitor)");
+  done_ = true;
+  out.done = true;
+  desired_.step = s.step, desired_.sim_time_ns = s.sim_time_ns;
+  out.answer = desired_;
+  deferred_.reset();
+  deferred_state_.reset();
+}
+
+}  // namespace ecoflight::mission
