@@ -12,7 +12,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   coinor-libipopt-dev libsundials-dev
   cyclonedds-dev cyclonedds-tools
-  procps
+  procps python3-matplotlib
 )
 
 missing=()

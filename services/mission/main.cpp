@@ -130,14 +130,22 @@ int run(edds::ServiceContext& ctx) {
     if (!core.due(s.step()) && lockstep) return;  // not a tick: nothing to answer
     in.push([&] { in.states.push_back(view_of(s)); });
   });
-  P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
-    EnergyView v{e.step(), e.sim_time_ns(), e.energy_eq28_J(), e.energy_phase_eq28_J(), e.energy_cruise_epm_J(),
-                 e.usable_energy_left_fraction(), e.state_of_charge(), e.total_power_eq28_W()};
-    in.push([&] {
-      if (in.energies.size() > 64) in.energies.pop_front();
-      in.energies.push_back(v);
+  // The monitor's states matter only for the final totals: subscribe once the landing starts (the
+  // final tick waits for its step's state, which the monitor re-sends while the plant waits), so
+  // the cruise's 50,000 samples are not delivered to this process for nothing.
+  bool energy_reader = false;
+  auto subscribe_energy = [&] {
+    if (energy_reader) return;
+    energy_reader = true;
+    P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
+      EnergyView v{e.step(), e.sim_time_ns(), e.energy_eq28_J(), e.energy_phase_eq28_J(), e.energy_cruise_epm_J(),
+                   e.usable_energy_left_fraction(), e.state_of_charge(), e.total_power_eq28_W()};
+      in.push([&] {
+        if (in.energies.size() > 64) in.energies.pop_front();
+        in.energies.push_back(v);
+      });
     });
-  });
+  };
   P.reader_with_info<ecoflight::TrajectoryReplyPubSubType>(
       edds::topic::kTrajectoryReply, edds::QosClass::Latched,
       [&](const ecoflight::TrajectoryReply& r, const eprosima::fastdds::dds::SampleInfo& info) {
@@ -305,6 +313,7 @@ int run(edds::ServiceContext& ctx) {
       }
       last_tick = s.step;
       handle(core.on_tick(s, wall()));
+      if (core.phase() == Phase::Landing || core.phase() == Phase::Landed || core.phase() == Phase::Aborted) subscribe_energy();
       if (!final_step)
         publish_state(s.step, s.sim_time_ns, core.along_track_m(s.x), core.route_length_m() - core.along_track_m(s.x));
     }

@@ -302,9 +302,13 @@ MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
     return out;
   }
   update_phase_stats(s);
+  if (phase_ == Phase::Cruise && last_state_) {
+    const auto epm_power = [&](double v) { return v > 0.1 ? epm_Jpm(vehicle_, v, downwash_from_string(cfg_.cosim.energy_monitor.downwash)) * v : 0.0; };
+    tick_epm_J_ += 0.5 * (epm_power(last_state_->airspeed_mps) + epm_power(s.airspeed_mps)) * ns_to_s(s.sim_time_ns - last_state_->sim_time_ns);
+  }
   report_.ticks.push_back(TickRecord{s.step, s.sim_time_ns, phase_, {s.x[0], s.x[1], s.x[2]}, s.airspeed_mps, along_track_m(s.x),
                                      last_tracking_error_, s.energy_cvode_eq28_J,
-                                     1.0 - s.energy_cvode_eq28_J / vehicle_.d.usable_energy_J, eq28_power_W(s)});
+                                     1.0 - s.energy_cvode_eq28_J / vehicle_.d.usable_energy_J, eq28_power_W(s), tick_epm_J_});
   const auto& m = cfg_.mission;
   const double t = ns_to_s(s.sim_time_ns);
   switch (phase_) {

@@ -168,6 +168,7 @@ struct TickRecord {
   double energy_eq28_J;    // the plant's CVODE total (eq. 28)
   double usable_fraction;  // 1 - energy / usable energy
   double power_W;          // eq. (28) at the tick's motor speeds and inputs
+  double epm_energy_J;     // EPM model over the cruise so far (trapezoid over the ticks; the report uses the monitor's)
 };
 
 struct Report {
@@ -317,6 +318,7 @@ class MissionCore {
   std::uint32_t touchdowns_at_landing_start_ = 0;
   int aborted_code_ = 0;
   double realtime_lead_s_ = 0.0;           // current lead (doubles after a late reply)
+  double tick_epm_J_ = 0.0;                // EPM model over the cruise, from the ticks (timeline only)
   Report report_;
 };
 

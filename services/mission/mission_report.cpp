@@ -187,11 +187,11 @@ void write_report(const std::string& dir, const Report& r, const Config& cfg, co
   }
   {
     auto o = open("timeline.csv");
-    o << "step,t_s,phase,x,y,z,airspeed_mps,along_track_m,tracking_error_m,energy_eq28_J,usable_fraction,power_W\n";
+    o << "step,t_s,phase,x,y,z,airspeed_mps,along_track_m,tracking_error_m,energy_eq28_J,usable_fraction,power_W,epm_cruise_energy_J\n";
     for (const auto& t : r.ticks)
       o << t.step << ',' << ns_to_s(t.sim_time_ns) << ',' << to_string(t.phase) << ',' << t.position_m[0] << ',' << t.position_m[1] << ','
         << t.position_m[2] << ',' << t.airspeed_mps << ',' << t.along_track_m << ',' << t.tracking_error_m << ',' << t.energy_eq28_J << ','
-        << t.usable_fraction << ',' << t.power_W << '\n';
+        << t.usable_fraction << ',' << t.power_W << ',' << t.epm_energy_J << '\n';
   }
   {
     auto o = open("plans.csv");

@@ -45,14 +45,20 @@ int run(edds::ServiceContext& ctx) {
     return f;
   };
   std::ofstream plant_csv = open("plant_state.csv"), energy_csv = open("energy_state.csv"),
-                cmd_csv = open("airspeed_command.csv"), status_csv = open("service_status.csv");
+                cmd_csv = open("airspeed_command.csv"), status_csv = open("service_status.csv"), mode_csv = open("mode_command.csv"),
+                mission_csv = open("mission_state.csv");
+  mode_csv << "step,sim_time_ns,mode,phase,altitude_m,heading_rad,airspeed_mps,trajectory_request_id,target_x_m,target_y_m,command_id\n";
+  mission_csv << "step,sim_time_ns,phase,trajectory_request_id,along_track_m,remaining_m,tracking_error_m,predicted_energy_J,"
+                 "usable_energy_J,energy_verdict_ok,plan_wait_wall_s,detail\n";
   plant_csv << "step,sim_time_ns,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,phi_rad,theta_rad,psi_rad,p_radps,q_radps,r_radps,"
                "w1_radps,w2_radps,w3_radps,w4_radps,a1_radps2,a2_radps2,a3_radps2,a4_radps2,wind_x_mps,wind_y_mps,wind_z_mps,"
-               "airspeed_mps,ground_speed_mps,energy_cvode_eq28_J,mode,phase,airspeed_setpoint_mps,motor_speed_saturated\n";
+               "airspeed_mps,ground_speed_mps,energy_cvode_eq28_J,mode,phase,airspeed_setpoint_mps,motor_speed_saturated,on_ground,"
+               "trajectory_request_id,touchdown_count,touchdown_time_ns,touchdown_vertical_speed_mps,touchdown_horizontal_speed_mps\n";
   energy_csv << "step,sim_time_ns,mode,phase,airspeed_mps,p1_eq28_W,p2_eq28_W,p3_eq28_W,p4_eq28_W,total_power_eq28_W,"
                 "energy_eq28_J,energy_hover_eq28_J,energy_takeoff_eq28_J,energy_cruise_eq28_J,energy_landing_eq28_J,"
                 "battery_energy_left_J,state_of_charge,downwash,epm_model_Jpm,epm_model_perturbed_Jpm,epm_dv_mps,"
-                "epm_gradient_Jpm_per_mps,measured_epm_eq28_Jpm,cruise_energy_per_ground_m_eq28_Jpm,ground_distance_m\n";
+                "epm_gradient_Jpm_per_mps,measured_epm_eq28_Jpm,cruise_energy_per_ground_m_eq28_Jpm,ground_distance_m,"
+                "usable_energy_left_fraction,energy_cruise_epm_J\n";
   cmd_csv << "step,sim_time_ns,airspeed_cmd_mps,regulator_active,p_term_mps,i_term_mps,d_term_mps\n";
   status_csv << "service,state,step,sim_time_ns,wall_time_ns,heartbeat_count,exit_code,detail\n";
 
@@ -73,7 +79,9 @@ int run(edds::ServiceContext& ctx) {
     put(plant_csv, s.wind_mps());
     plant_csv << ',' << num(s.airspeed_mps()) << ',' << num(s.ground_speed_mps()) << ',' << num(s.energy_cvode_eq28_J()) << ','
               << static_cast<int>(s.mode()) << ',' << static_cast<int>(s.phase()) << ',' << num(s.airspeed_setpoint_mps()) << ','
-              << (s.motor_speed_saturated() ? 1 : 0) << '\n';
+              << (s.motor_speed_saturated() ? 1 : 0) << ',' << (s.on_ground() ? 1 : 0) << ',' << s.trajectory_request_id() << ','
+              << s.touchdown_count() << ',' << s.touchdown_time_ns() << ',' << num(s.touchdown_vertical_speed_mps()) << ','
+              << num(s.touchdown_horizontal_speed_mps()) << '\n';
     last_plant = s.step(), any_plant = true, ++n_plant;
   }, 1, false, kDepth);
   P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
@@ -88,7 +96,8 @@ int run(edds::ServiceContext& ctx) {
       energy_csv << ',' << num(e.battery_energy_left_J()) << ',' << num(e.state_of_charge()) << ',' << static_cast<int>(e.downwash())
                  << ',' << num(e.epm_model_Jpm()) << ',' << num(e.epm_model_perturbed_Jpm()) << ',' << num(e.epm_dv_mps()) << ','
                  << num(e.epm_gradient_Jpm_per_mps()) << ',' << num(e.measured_epm_eq28_Jpm()) << ','
-                 << num(e.cruise_energy_per_ground_m_eq28_Jpm()) << ',' << num(e.ground_distance_m()) << '\n';
+                 << num(e.cruise_energy_per_ground_m_eq28_Jpm()) << ',' << num(e.ground_distance_m()) << ','
+                 << num(e.usable_energy_left_fraction()) << ',' << num(e.energy_cruise_epm_J()) << '\n';
       last_energy = e.step(), any_energy = true, ++n_energy;
     }
     cv.notify_all();
@@ -99,6 +108,27 @@ int run(edds::ServiceContext& ctx) {
     cmd_csv << c.step() << ',' << c.sim_time_ns() << ',' << num(c.airspeed_mps()) << ',' << (c.regulator_active() ? 1 : 0) << ','
             << num(c.p_term_mps()) << ',' << num(c.i_term_mps()) << ',' << num(c.d_term_mps()) << '\n';
     last_cmd = c.step(), any_cmd = true, ++n_cmd;
+  }, 1, false, kDepth);
+  // Mode commands and mission states change rarely but repeat every mission tick: one row per new
+  // command_id, and per mission tick.
+  std::uint64_t last_command_id = 0, last_mission_step = 0;
+  bool any_mission = false;
+  P.reader<ecoflight::ModeCommandPubSubType>(edds::topic::kModeCommand, edds::QosClass::Command, [&](const ecoflight::ModeCommand& c) {
+    std::lock_guard lock(mutex);
+    if (c.command_id() != 0 && c.command_id() == last_command_id) return;
+    last_command_id = c.command_id();
+    mode_csv << c.step() << ',' << c.sim_time_ns() << ',' << static_cast<int>(c.mode()) << ',' << static_cast<int>(c.phase()) << ','
+             << num(c.altitude_m()) << ',' << num(c.heading_rad()) << ',' << num(c.airspeed_mps()) << ',' << c.trajectory_request_id() << ','
+             << num(c.target_x_m()) << ',' << num(c.target_y_m()) << ',' << c.command_id() << '\n';
+  }, 1, false, kDepth);
+  P.reader<ecoflight::MissionStatePubSubType>(edds::topic::kMissionState, edds::QosClass::Latched, [&](const ecoflight::MissionState& m) {
+    std::lock_guard lock(mutex);
+    if (any_mission && m.step() <= last_mission_step) return;
+    last_mission_step = m.step(), any_mission = true;
+    mission_csv << m.step() << ',' << m.sim_time_ns() << ',' << static_cast<int>(m.phase()) << ',' << m.trajectory_request_id() << ','
+                << num(m.along_track_m()) << ',' << num(m.remaining_m()) << ',' << num(m.tracking_error_m()) << ','
+                << num(m.predicted_energy_J()) << ',' << num(m.usable_energy_J()) << ',' << (m.energy_verdict_ok() ? 1 : 0) << ','
+                << num(m.plan_wait_wall_s()) << ",\"" << m.detail() << "\"\n";
   }, 1, false, kDepth);
   P.reader<ecoflight::ServiceStatusPubSubType>(edds::topic::kStatus, edds::QosClass::Latched, [&](const ecoflight::ServiceStatus& s) {
     std::lock_guard lock(mutex);
@@ -127,7 +157,7 @@ int run(edds::ServiceContext& ctx) {
     }
   }
   std::lock_guard lock(mutex);
-  for (auto* f : {&plant_csv, &energy_csv, &cmd_csv, &status_csv}) f->flush();
+  for (auto* f : {&plant_csv, &energy_csv, &cmd_csv, &status_csv, &mode_csv, &mission_csv}) f->flush();
   return code;
 }
 }  // namespace
