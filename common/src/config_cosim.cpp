@@ -17,6 +17,8 @@ void add_cosim(SchemaBuilder& b) {
   b.integer("sim.startup_min_plant_readers", EF_FIELD(cosim.sim.startup_min_plant_readers), 0, 1000, "-",
             "Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state");
   b.number("sim.lockstep_resend_s", EF_FIELD(cosim.sim.lockstep_resend_s), positive, "s", "Lockstep: re-publish the current plant state this often while waiting");
+  b.text("sim.end_with", EF_FIELD(cosim.sim.end_with),
+         "Comma-separated services whose end ends the plant's run in either time mode (FINISHED: normally; ERROR/STOPPED: exit 13), e.g. mission");
   b.boolean("sim.plant_state_reliable", EF_FIELD(cosim.sim.plant_state_reliable),
             "PlantState is sent reliably, so the energy monitor gets every step without the plant waiting for it each time: lockstep then "
             "waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results are bit-identical");

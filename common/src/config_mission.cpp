@@ -36,6 +36,8 @@ void add_mission(SchemaBuilder& b) {
   b.choice("mission.energy_verdict", EF_FIELD(mission.energy_verdict), {"warn", "abort"},
            "Pre-flight prediction above the usable energy: fly and flag it (warn, the paper's choice) or abort");
   b.number("mission.post_landing_s", EF_FIELD(mission.post_landing_s), non_negative, "s", "Sim time on the pad after touchdown before the mission ends");
+  b.number("mission.max_duration_s", EF_FIELD(mission.max_duration_s), positive, "s",
+           "Sim time after which the mission aborts (a watchdog: a flight that no longer progresses)");
   b.number("mission.realtime_plan_lead_s", EF_FIELD(mission.realtime_plan_lead_s), positive, "s",
            "Real time: a plan starts this many wall seconds after its request (sim lead = this x sim.speed_factor)");
   b.text("mission.report_dir", EF_FIELD(mission.report_dir), "Directory for the mission report (Markdown, CSV); empty: none");

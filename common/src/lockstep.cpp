@@ -157,8 +157,18 @@ void StepLoop::report(const std::string& name, std::uint64_t step) {
   locked([&] { master_.report(name, step); });
 }
 
+bool StepLoop::watches(const std::string& name) const {
+  return master_.gate().contains(name) || std::find(end_with_.begin(), end_with_.end(), name) != end_with_.end();
+}
+
 void StepLoop::heartbeat(const std::string& name, PeerState state, const std::string& detail) {
-  locked([&] { master_.heartbeat(name, state, detail, Clock::now()); });
+  locked([&] {
+    master_.heartbeat(name, state, detail, Clock::now());
+    if (!end_ && std::find(end_with_.begin(), end_with_.end(), name) != end_with_.end() &&
+        (state == PeerState::Finished || state == PeerState::Failed))
+      end_ = Result{state == PeerState::Finished ? Result::Finished : Result::ParticipantFailed,
+                    name + (state == PeerState::Finished ? " finished" : " failed") + (detail.empty() ? std::string() : ": " + detail), 0};
+  });
 }
 
 StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_step, const std::function<bool()>& stop) {
@@ -212,6 +222,7 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
         if (stop()) return finish(Result::Stopped, "");
         hooks_.apply_inputs();
       }
+      if (end_) return finish(end_->kind, end_->message);
     }
     if (waiting && hooks_.waiting) hooks_.waiting(false, "");
     const auto now = Clock::now();

@@ -6,7 +6,8 @@
 version: 1
 sim:
   time_mode: lockstep
-  duration_s: 0                  # until the mission ends (landed or aborted)
+  duration_s: 0                  # until the mission ends (landed or aborted) ...
+  end_with: "mission"            # ... which ends the plant's run (also in real time)
   lockstep_wait_for: "energy_monitor,cruise_regulator,mission"
   plant_state_reliable: true     # the monitor gets every state; the plant waits for it at the regulator's ticks only
 plant:

@@ -99,6 +99,7 @@ ecoflight::ModeCommand to_msg(const ModeOut& o, std::uint32_t vehicle) {
   m.heading_rad(o.heading_rad);
   m.airspeed_mps(o.airspeed_mps);
   m.trajectory_request_id(o.trajectory_request_id);
+  m.trajectory_start_time_ns(o.trajectory_start_time_ns);
   m.target_x_m(o.target_x_m);
   m.target_y_m(o.target_y_m);
   m.command_id(o.command_id);

@@ -17,6 +17,7 @@ constexpr int kHold = 0, kCruise = 1, kTrajectory = 2, kIdle = 4, kLand = 5;
 constexpr int kPhaseHover = 0, kPhaseTakeoff = 1, kPhaseCruise = 2, kPhaseLanding = 3;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr int kFinalAttempts = 3;  // final solves after a horizon search (each 1 resolution longer)
+constexpr int kMaxReasserts = 10;  // re-sent desired modes before the mission gives up
 
 std::string num(double v, int precision = 4) {
   std::ostringstream o;
@@ -311,6 +312,20 @@ MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
                                      1.0 - s.energy_cvode_eq28_J / vehicle_.d.usable_energy_J, eq28_power_W(s), tick_epm_J_});
   const auto& m = cfg_.mission;
   const double t = ns_to_s(s.sim_time_ns);
+  if (t > m.max_duration_s) {
+    abort("the flight has lasted " + num(t, 6) + " s, more than mission.max_duration_s = " + num(m.max_duration_s) + " s, in phase " +
+              to_string(phase_),
+          out);
+    out.answer = desired_;
+    out.answer->step = s.step, out.answer->sim_time_ns = s.sim_time_ns;
+    return out;
+  }
+  check_mode_kept(s, out);
+  if (done_) {
+    out.answer = desired_;
+    out.answer->step = s.step, out.answer->sim_time_ns = s.sim_time_ns;
+    return out;
+  }
   switch (phase_) {
     case Phase::Takeoff:
       if (flown_ && s.sim_time_ns - flown_start_ns_ >= s_to_ns(flown_->times_s.back())) {
@@ -328,16 +343,23 @@ MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
       const double start_at = route_length_ - m.landing_distance_m;
       const double v_along = s.x[sx::VX] * ux_ + s.x[sx::VY] * uy_;
       const double lead = lockstep_ ? 0.0 : realtime_lead_s_;
-      if (along + v_along * lead >= start_at) {
+      if (!landing_requested_ && along + v_along * lead >= start_at) {
+        // Lockstep: from the live state, now (the plant holds this step). Real time: from the state
+        // predicted `lead` ahead (straight, at constant velocity), when the plan will start.
+        landing_requested_ = true;
         std::array<double, 16> x0 = s.x;
         x0[sx::X] += s.x[sx::VX] * lead, x0[sx::Y] += s.x[sx::VY] * lead, x0[sx::Z] += s.x[sx::VZ] * lead;
         const std::int64_t start_ns = s.sim_time_ns + s_to_ns(lead);
-        enter(Phase::Landing, s, "landing start reached at " + num(along, 7) + " m along the route (" + num(route_length_ - along, 5) +
-                                     " m to the pad); planning from the live state",
-              out);
+        const std::string why = "landing start reached at " + num(along + v_along * lead, 7) + " m along the route (" +
+                                num(route_length_ - along - v_along * lead, 5) + " m to the pad); planning from the " +
+                                (lockstep_ ? "live state" : "state predicted " + num(lead, 4) + " s ahead");
         touchdowns_at_landing_start_ = s.touchdown_count;
+        if (lockstep_) enter(Phase::Landing, s, why, out);
+        else out.events.push_back(why);
         start_search(Purpose::Landing, s, start_ns, x0, wall_s, out);
         if (lockstep_) deferred_ = s.step, deferred_state_ = s;
+      } else if (!lockstep_ && landing_requested_ && flown_ && desired_.mode == kTrajectory && s.step >= desired_.step) {
+        enter(Phase::Landing, s, "landing plan " + std::to_string(flown_->request_id) + " starts", out);
       }
       break;
     }
@@ -381,7 +403,7 @@ MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
       // Real time: a landing plan came late; re-plan once the vehicle hovers.
       if (!outstanding_ && std::hypot(std::hypot(s.x[sx::VX], s.x[sx::VY]), s.x[sx::VZ]) < 0.3) {
         const std::int64_t start_ns = s.sim_time_ns + s_to_ns(realtime_lead_s_);
-        enter(Phase::Landing, s, "hovering; re-planning the landing from here", out);
+        out.events.push_back("hovering; re-planning the landing from here");
         touchdowns_at_landing_start_ = s.touchdown_count;
         start_search(Purpose::Landing, s, start_ns, s.x, wall_s, out);
       }
@@ -396,6 +418,30 @@ MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
   }
   out.done = done_;
   return out;
+}
+
+void MissionCore::check_mode_kept(const PlantView& s, Output& out) {
+  if (s.step < desired_.step + period_) return;  // the plant has not had the command for a whole tick yet
+  bool kept = s.mode == desired_.mode || (desired_.mode == kLand && s.mode == kIdle);  // land mode stops itself
+  // Real time: trajectory mode waits (hold or idle) until the plan's reference reached the plant.
+  if (desired_.mode == kTrajectory && !kept && (s.mode == kHold || s.mode == kIdle) &&
+      s.sim_time_ns < desired_.trajectory_start_time_ns + s_to_ns(2.0))
+    kept = true;
+  if (kept) {
+    mismatch_ticks_ = 0;
+    return;
+  }
+  if (++mismatch_ticks_ < 2) return;
+  mismatch_ticks_ = 0;
+  if (++reasserts_ > kMaxReasserts)
+    return abort("the plant keeps leaving the commanded mode " + std::to_string(desired_.mode) + " (it flies mode " + std::to_string(s.mode) +
+                     "; re-sent " + std::to_string(kMaxReasserts) + " times)",
+                 out);
+  out.events.push_back("the plant flies mode " + std::to_string(s.mode) + " at step " + std::to_string(s.step) + ", the mission wants mode " +
+                       std::to_string(desired_.mode) + " (e.g. a command-timeout fallback): re-sending it");
+  desired_.command_id = ++command_id_;
+  if (desired_.mode != kTrajectory) desired_.step = s.step, desired_.sim_time_ns = s.sim_time_ns;
+  if (desired_.mode == kCruise) desired_.airspeed_mps = s.airspeed_mps;
 }
 
 // ------------------------------------------------------------------------------------ planning
@@ -536,7 +582,17 @@ void MissionCore::plan_ready(const PlanReply& r, double wall_s, Output& out) {
   const Search sr = *search_;
   search_.reset();
   const PlantView s = deferred_state_ ? *deferred_state_ : (last_state_ ? *last_state_ : PlantView{});
-  if (!lockstep_ && last_state_ && last_state_->sim_time_ns >= sr.start_ns) {
+  Search sr_used = sr;
+  if (!lockstep_ && last_state_ && last_state_->sim_time_ns >= sr.start_ns && sr.purpose == Purpose::Takeoff && last_state_->on_ground &&
+      last_state_->touchdown_count == 0) {
+    // Real time, late, but still resting on the pad where it was planned from: the state it
+    // starts from has not changed, so the plan simply starts later (two ticks from now).
+    ++report_.late_plans;
+    sr_used.start_ns = last_state_->sim_time_ns + 2 * static_cast<std::int64_t>(period_) * step_ns_;
+    sr_used.step = static_cast<std::uint64_t>(sr_used.start_ns / step_ns_);
+    out.events.push_back("take-off plan " + std::to_string(r.request_id) + " came " + num(ns_to_s(last_state_->sim_time_ns - sr.start_ns), 3) +
+                         " s (sim) after its start; the vehicle is still on the pad, so it starts at t = " + num(ns_to_s(sr_used.start_ns), 6) + " s");
+  } else if (!lockstep_ && last_state_ && last_state_->sim_time_ns >= sr.start_ns) {
     // Real time: the plan starts in the past. Ask again with twice the lead.
     ++report_.late_plans;
     realtime_lead_s_ *= 2.0;
@@ -556,12 +612,13 @@ void MissionCore::plan_ready(const PlanReply& r, double wall_s, Output& out) {
     search_->tf_first = r.times_s.empty() ? search_->tf_first : r.times_s.back();
     return;
   }
+  const Search& sr2 = sr_used;
   flown_ = r;
-  flown_start_ns_ = sr.start_ns;
-  const std::uint64_t start_step = lockstep_ ? s.step : sr.step;
+  flown_start_ns_ = sr2.start_ns;
+  const std::uint64_t start_step = lockstep_ ? s.step : sr2.step;
   if (sr.purpose == Purpose::Takeoff) {
     report_.takeoff_plan = r;
-    report_.takeoff_plan_start_ns = sr.start_ns;
+    report_.takeoff_plan_start_ns = sr2.start_ns;
     report_.takeoff_policy_note = sr.note.empty() ? "take-off at the requested tf = " + num(sr.tf_first) + " s: feasible" : sr.note;
     report_.prediction.takeoff_ocp_J = r.energy_J;
     const auto& pr = report_.prediction;
@@ -572,19 +629,21 @@ void MissionCore::plan_ready(const PlanReply& r, double wall_s, Output& out) {
       return abort("energy prediction " + num(pr.paper_models_J(), 6) + " J exceeds the usable " + num(pr.usable_J, 6) +
                        " J (mission.energy_verdict = abort)",
                    out);
-    desired_ = mode(start_step, sr.start_ns, kTrajectory, kPhaseTakeoff);
+    desired_ = mode(start_step, sr2.start_ns, kTrajectory, kPhaseTakeoff);
     desired_.trajectory_request_id = r.request_id;
+    desired_.trajectory_start_time_ns = sr2.start_ns;
     enter(Phase::Takeoff, s, "take-off plan " + std::to_string(r.request_id) + ": " + num(r.energy_J, 7) + " J over " + num(r.times_s.back()) + " s",
           out);
   } else {
     report_.landing_plan = r;
-    report_.landing_plan_start_ns = sr.start_ns;
+    report_.landing_plan_start_ns = sr2.start_ns;
     report_.landing_policy_note = sr.note.empty() ? "landing at the requested tf = " + num(sr.tf_first) + " s: feasible" : sr.note;
-    desired_ = mode(start_step, sr.start_ns, kTrajectory, kPhaseLanding);
+    desired_ = mode(start_step, sr2.start_ns, kTrajectory, kPhaseLanding);
     desired_.trajectory_request_id = r.request_id;
+    desired_.trajectory_start_time_ns = sr2.start_ns;
     out.events.push_back("landing plan " + std::to_string(r.request_id) + ": " + num(r.energy_J, 7) + " J over " + num(r.times_s.back()) +
                          " s to the gate " + num(cfg_.mission.landing_gate_height_m) + " m over the pad");
-    if (phase_ != Phase::Landing) enter(Phase::Landing, s, "landing plan ready", out);
+    if (phase_ == Phase::Hold) enter(Phase::Landing, s, "landing plan ready", out);
   }
   if (lockstep_ && deferred_) {
     out.answer = desired_;

@@ -108,6 +108,7 @@ struct ModeOut {
   int phase = 0;
   double altitude_m = 0.0, heading_rad = 0.0, airspeed_mps = 0.0;
   std::uint64_t trajectory_request_id = 0;
+  std::int64_t trajectory_start_time_ns = -1;  // the plan's t = 0 in sim time
   double target_x_m = 0.0, target_y_m = 0.0;  // NaN: where the mode is entered
   std::uint64_t command_id = 0;
 };
@@ -275,6 +276,7 @@ class MissionCore {
   void search_reply(const PlanReply& r, double wall_s, Output& out);
   void plan_ready(const PlanReply& r, double wall_s, Output& out);
   void abort(const std::string& why, Output& out);
+  void check_mode_kept(const PlantView& s, Output& out);
   Output on_wall_clock_impl(double wall_s, const std::string& reason);
   void finish(Output& out);
   void update_phase_stats(const PlantView& s);
@@ -318,7 +320,10 @@ class MissionCore {
   std::uint32_t touchdowns_at_landing_start_ = 0;
   int aborted_code_ = 0;
   double realtime_lead_s_ = 0.0;           // current lead (doubles after a late reply)
-  double tick_epm_J_ = 0.0;                // EPM model over the cruise, from the ticks (timeline only)
+  double tick_epm_J_ = 0.0;
+  int mismatch_ticks_ = 0;                 // consecutive ticks the plant flew another mode than desired
+  int reasserts_ = 0;
+  bool landing_requested_ = false;                // EPM model over the cruise, from the ticks (timeline only)
   Report report_;
 };
 

@@ -147,6 +147,8 @@ int run(edds::ServiceContext& ctx) {
     }
   }
 
+  for (const std::string& name : split_list(sim.end_with)) loop.end_with(name);
+
   auto& P = ctx.participant;
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
   P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
@@ -162,7 +164,7 @@ int run(edds::ServiceContext& ctx) {
       return;
     }
     ModeRequest r{static_cast<PlantMode>(mode), static_cast<PlantPhase>(phase), c.altitude_m(), c.heading_rad(), c.airspeed_mps(),
-                  c.trajectory_request_id(), c.target_x_m(), c.target_y_m()};
+                  c.trajectory_request_id(), c.trajectory_start_time_ns(), c.target_x_m(), c.target_y_m()};
     loop.locked([&] { in.modes.push_back(Inbox::Mode{c.step(), c.command_id(), r}); });
     loop.report("mission", c.step());
   });
@@ -187,7 +189,7 @@ int run(edds::ServiceContext& ctx) {
       edds::topic::kStatus, edds::QosClass::Latched,
       [&](const ecoflight::ServiceStatus& s) {
         const std::string service = s.service().to_string();
-        if (service == "plant" || !loop.waits_for(service)) return;
+        if (service == "plant" || !loop.watches(service)) return;
         loop.heartbeat(service, peer_state(s.state()), s.detail().to_string());
       },
       16);

@@ -107,7 +107,7 @@ void PlantCore::enter(PlantMode m) {
   }
 }
 
-bool PlantCore::start_tracking(std::uint64_t request_id) {
+bool PlantCore::start_tracking(std::uint64_t request_id, std::int64_t start_time_ns) {
   const TrajectoryReference* found = nullptr;
   for (auto it = refs_.rbegin(); it != refs_.rend() && !found; ++it)
     if (request_id == 0 || it->request_id == request_id) found = &*it;
@@ -115,8 +115,11 @@ bool PlantCore::start_tracking(std::uint64_t request_id) {
   TrajectoryReference ref = *found;  // refs_ may drop it later; tracking keeps its own copy
   enter(PlantMode::Trajectory);
   traj_ = std::move(ref);
-  // A named reference starts at its own time (the request's); "the latest" starts now.
-  traj_start_ns_ = request_id != 0 && traj_.start_time_ns >= 0 ? traj_.start_time_ns : clock_.time_ns();
+  // An explicit start time wins; else a named reference starts at its own time (the request's);
+  // "the latest" starts now.
+  traj_start_ns_ = start_time_ns >= 0 ? start_time_ns
+                   : request_id != 0 && traj_.start_time_ns >= 0 ? traj_.start_time_ns
+                                                                 : clock_.time_ns();
   return true;
 }
 
@@ -144,8 +147,9 @@ void PlantCore::on_mode_command(const ModeRequest& r) {
   phase_ = r.phase;
   want_trajectory_ = r.mode == PlantMode::Trajectory;
   wanted_request_id_ = want_trajectory_ ? r.trajectory_request_id : 0;
+  wanted_start_ns_ = want_trajectory_ ? r.trajectory_start_time_ns : -1;
   if (want_trajectory_) {
-    if (start_tracking(wanted_request_id_)) return;
+    if (start_tracking(wanted_request_id_, wanted_start_ns_)) return;
     spdlog::info("plant: trajectory mode requested (reference {}); holding until it arrives", wanted_request_id_);
     enter(on_ground_ ? PlantMode::Idle : PlantMode::Hold);
     return;
@@ -201,7 +205,7 @@ void PlantCore::on_trajectory(TrajectoryReference ref) {
   refs_.push_back(std::move(ref));
   while (refs_.size() > kKeptReferences) refs_.pop_front();
   if (want_trajectory_ && mode_ != PlantMode::Trajectory && (wanted_request_id_ == 0 || wanted_request_id_ == id))
-    start_tracking(id);
+    start_tracking(id, wanted_start_ns_);
 }
 
 void PlantCore::control() {

@@ -60,6 +60,7 @@ struct ModeRequest {
   double heading_rad = 0.0;
   double airspeed_mps = 0.0;
   std::uint64_t trajectory_request_id = 0;  // trajectory mode: the reference to track (0: the latest)
+  std::int64_t trajectory_start_time_ns = -1;  // trajectory mode: sim time of its t = 0 (< 0: the reference's own)
   // hold, land: the horizontal position to keep (NaN: where the mode is entered)
   double target_x_m = std::numeric_limits<double>::quiet_NaN();
   double target_y_m = std::numeric_limits<double>::quiet_NaN();
@@ -140,7 +141,7 @@ class PlantCore {
  private:
   void enter(PlantMode m);
   void control();
-  bool start_tracking(std::uint64_t request_id);  // false when that reference is not stored
+  bool start_tracking(std::uint64_t request_id, std::int64_t start_time_ns);  // false when that reference is not stored
   void ground_impact();
 
   Vehicle vehicle_;
@@ -169,6 +170,7 @@ class PlantCore {
   TrajectoryReference traj_;               // being tracked
   bool want_trajectory_ = false;
   std::uint64_t wanted_request_id_ = 0;    // with want_trajectory_: 0 = the latest reference
+  std::int64_t wanted_start_ns_ = -1;      // ... and its start time (< 0: the reference's own)
   std::int64_t traj_start_ns_ = 0;
   bool on_ground_ = false;
   Touchdown touchdown_;

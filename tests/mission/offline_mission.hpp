@@ -85,7 +85,7 @@ inline OfflineResult run_offline_mission(
   auto apply_answer = [&](const std::optional<mission::ModeOut>& a) {
     if (!a) return;
     ModeRequest m{static_cast<PlantMode>(a->mode), static_cast<PlantPhase>(a->phase), a->altitude_m, a->heading_rad, a->airspeed_mps,
-                  a->trajectory_request_id, a->target_x_m, a->target_y_m};
+                  a->trajectory_request_id, a->trajectory_start_time_ns, a->target_x_m, a->target_y_m};
     plant.queue_mode_command(a->step, a->command_id, m);
   };
   const std::uint64_t max_steps = static_cast<std::uint64_t>(s_to_ns(max_sim_s) / cfg.cosim.sim.step_ns);

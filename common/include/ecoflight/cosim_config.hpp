@@ -18,6 +18,7 @@ struct SimConfig {
   double startup_timeout_s = 20.0;          // the same for step 0 (includes DDS discovery)
   double lockstep_resend_s = 0.05;          // re-publish the step's state while waiting (best effort)
   int startup_min_plant_readers = 0;        // lockstep: step 0 also waits for this many PlantState readers
+  std::string end_with = "";                // services whose end ends the run (both time modes), e.g. "mission"
   bool plant_state_reliable = false;        // PlantState reliable; lockstep waits for the monitor only at the regulator's ticks
   double busy_timeout_s = 300.0;            // lockstep: a participant whose heartbeat says it is working may take this long
   double liveliness_timeout_s = 5.0;        // a participant's heartbeat older than this: not working (maybe dead)

@@ -197,7 +197,11 @@ class StepLoop {
 
   /// Registers a participant of the gate (before run()).
   void add_participant(const std::string& name, std::uint64_t period_steps);
-  bool waits_for(const std::string& name) const { return master_.gate().contains(name); }
+  /// A service whose end ends the run in either time mode (the mission): FINISHED ends it
+  /// normally at the next step, ERROR or STOPPED as a participant failure.
+  void end_with(const std::string& name) { end_with_.push_back(name); }
+  /// True when heartbeats of `name` matter to the loop (a gate participant or an end_with one).
+  bool watches(const std::string& name) const;
 
   /// From any thread: an answer, a heartbeat. They take the lock and wake the loop.
   void report(const std::string& name, std::uint64_t step);
@@ -222,6 +226,8 @@ class StepLoop {
 
  private:
   Master master_;
+  std::vector<std::string> end_with_;
+  std::optional<Result> end_;  // set by a heartbeat of an end_with service
   bool lockstep_;
   Pacer pacer_;
   Hooks hooks_;

@@ -36,6 +36,7 @@ struct MissionConfig {
   long plan_retries = 1;                      // re-sends of a request that timed out
   std::string energy_verdict = "warn";        // warn | abort: a prediction above the usable energy
   double post_landing_s = 1.0;                // sim time on the pad before the mission ends
+  double max_duration_s = 1800.0;             // sim time after which the mission aborts (a watchdog)
   double realtime_plan_lead_s = 2.0;          // real time: wall seconds a plan starts after its request
   std::string report_dir = "";                // report (Markdown, CSV) here; "" = none
 };
