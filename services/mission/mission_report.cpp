@@ -157,7 +157,7 @@ std::string report_markdown(const Report& r, const Config& cfg, const std::strin
 
   o << "## Figures\n\n";
   o << "![altitude and airspeed](altitude_airspeed.png)\n\n![power](power.png)\n\n![usable energy](energy.png)\n\n![path](path.png)\n\n";
-  o << "Data: `phases.csv`, `timeline.csv` (every mission tick), `plans.csv`, `takeoff_plan.csv`, `landing_plan.csv`; the recorder's "
+  o << "Data: `summary.csv` (the numbers above, 17 digits), `phases.csv`, `timeline.csv` (every mission tick), `plans.csv`, `takeoff_plan.csv`, `landing_plan.csv`; the recorder's "
        "`plant_state.csv`, `energy_state.csv` (every step) when it ran.\n";
   return o.str();
 }
@@ -200,6 +200,37 @@ void write_report(const std::string& dir, const Report& r, const Config& cfg, co
       o << p.request.request_id << ',' << to_string(p.request.purpose) << ',' << (p.request.probe ? 1 : 0) << ',' << p.request.tf_s << ','
         << p.request.nodes << ',' << to_string(p.status) << ',' << p.energy_J << ',' << p.iterations << ',' << p.solve_time_s << ','
         << p.wait_wall_s << ",\"" << p.reason << "\"\n";
+  }
+  {
+    // One key and value per line, 17 significant digits: what tests and sweeps compare.
+    auto o = open("summary.csv");
+    o << "key,value\n";
+    o << "outcome," << to_string(r.end_phase) << '\n';
+    o << "final_step," << r.final_step << '\n';
+    o << "touched_down," << (r.touched_down ? 1 : 0) << '\n';
+    o << "touchdown_position_error_m," << r.touchdown_position_error_m << '\n';
+    o << "touchdown_vertical_speed_mps," << r.touchdown_vertical_speed_mps << '\n';
+    o << "touchdown_horizontal_speed_mps," << r.touchdown_horizontal_speed_mps << '\n';
+    o << "touchdown_time_s," << ns_to_s(r.touchdown_time_ns) << '\n';
+    o << "plant_energy_eq28_J," << r.final_plant_energy_J << '\n';
+    o << "monitor_energy_eq28_J," << (r.final_energy ? r.final_energy->energy_eq28_J : 0.0) << '\n';
+    o << "monitor_energy_cruise_epm_J," << (r.final_energy ? r.final_energy->energy_cruise_epm_J : 0.0) << '\n';
+    for (std::size_t i = 0; i < 4; ++i)
+      o << "monitor_energy_phase" << i << "_eq28_J," << (r.final_energy ? r.final_energy->energy_phase_eq28_J[i] : 0.0) << '\n';
+    for (const auto& p : r.phases) {
+      std::string name = to_string(p.phase);
+      for (auto& ch : name)
+        if (ch == '-') ch = '_';
+      o << name << "_duration_s," << ns_to_s(p.end_ns - p.start_ns) << '\n';
+      o << name << "_energy_eq28_J," << p.energy_end_J - p.energy_start_J << '\n';
+      o << name << "_tracking_rms_m," << p.tracking_rms_m() << '\n';
+      o << name << "_tracking_max_m," << p.tracking_max_m << '\n';
+    }
+    o << "predicted_paper_models_J," << r.prediction.paper_models_J() << '\n';
+    o << "predicted_eq28_only_J," << r.prediction.eq28_only_J() << '\n';
+    o << "takeoff_tf_s," << (r.takeoff_plan && !r.takeoff_plan->times_s.empty() ? r.takeoff_plan->times_s.back() : 0.0) << '\n';
+    o << "plans," << r.plans.size() << '\n';
+    o << "plan_wait_wall_s," << r.plan_wait_wall_s << '\n';
   }
   const MotorPowerModel pm = MotorPowerModel::from(Vehicle::from(cfg.params));
   if (r.takeoff_plan) write_plan_csv(path("takeoff_plan.csv"), *r.takeoff_plan, pm);

@@ -13,7 +13,7 @@ namespace ecoflight::mission {
 std::string phase_table(const Report& r, const Config& cfg);
 /// The whole report as Markdown. `time_mode` is "lockstep" or "realtime".
 std::string report_markdown(const Report& r, const Config& cfg, const std::string& time_mode);
-/// Writes report.md, phases.csv, timeline.csv, plans.csv and the flown plans
+/// Writes report.md, summary.csv, phases.csv, timeline.csv, plans.csv and the flown plans
 /// (takeoff_plan.csv, landing_plan.csv: t_s, 16 states, 4 controls, power_W) into `dir`.
 /// Throws std::runtime_error when a file cannot be written.
 void write_report(const std::string& dir, const Report& r, const Config& cfg, const std::string& time_mode);

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(ecoflight_cosim_unit_tests
   test_sim_clock.cpp
+  test_lockstep.cpp
   test_wind_model.cpp
   test_plant_core.cpp
   test_energy_monitor_core.cpp

@@ -100,3 +100,57 @@ TEST(EnergyMonitorCore, RepeatsAreCachedAndOldSamplesIgnored) {
 
 }  // namespace
 }  // namespace ecoflight
+
+namespace ecoflight {
+namespace {
+
+TEST(EnergyMonitorCore, IntegratesEq28ExactlyWhileTheMotorsAccelerate) {
+  // One 10 ms step in which every motor spins up from 0 to 1200 rad/s at a held 1.2e5 rad/s^2
+  // (a spin-up on the pad): the speed is linear in time, eq. (28) a quartic in it. The monitor's
+  // energy must be the exact integral (here by a fine Simpson rule), where a trapezoid on the two
+  // end samples is off by 4e-4 (the acceleration term R J^2 a^2 / K_T^2, constant over the step,
+  // is most of the power here).
+  const Config c = default_config();
+  const Vehicle v = Vehicle::from(c.params);
+  const auto pm = MotorPowerModel::from(v);
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  const double a = 1.2e5, h = 0.01;
+  auto s0 = sample_at(0, 0.0, 0.0, 1);
+  auto s1 = sample_at(1, a * h, 0.0, 1);
+  s1.last_input_radps2 = {a, a, a, a};
+  ASSERT_TRUE(m.update(s0));
+  const auto r = m.update(s1);
+  ASSERT_TRUE(r);
+  double exact = 0.0;
+  const int n = 2000;
+  for (int i = 0; i <= n; ++i) {
+    const double t = h * i / n, wgt = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    exact += wgt * 4.0 * pm.power_W(a * t, a);
+  }
+  exact *= h / (3.0 * n);
+  EXPECT_NEAR(r->out.energy_eq28_J, exact, 1e-9 * exact);
+  const double trapezoid = 0.5 * h * 4.0 * (pm.power_W(0.0, a) + pm.power_W(a * h, a));
+  EXPECT_GT(std::abs(trapezoid - exact) / exact, 1e-4);
+  EXPECT_DOUBLE_EQ(r->out.energy_phase_eq28_J[1], r->out.energy_eq28_J);  // booked to take-off
+}
+
+TEST(EnergyMonitorCore, CruiseEnergyByTheEpmModelAndTheUsableFraction) {
+  const Config c = default_config();
+  const Vehicle v = Vehicle::from(c.params);
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  const double V = 12.0;
+  std::optional<EnergyMonitorCore::Result> r;
+  for (std::uint64_t k = 0; k <= 1000; ++k) r = m.update(sample_at(k, 1100.0, V, 2));  // 10 s of cruise
+  ASSERT_TRUE(r);
+  const double epm = epm_Jpm(v, V, Downwash::Root);
+  EXPECT_NEAR(r->out.energy_cruise_epm_J, epm * V * 10.0, 1e-9 * epm * V * 10.0);  // EPM x air distance
+  EXPECT_NEAR(r->out.usable_energy_left_fraction, 1.0 - r->out.energy_eq28_J / v.d.usable_energy_J, 1e-12);
+  EXPECT_NEAR(v.d.usable_energy_J, 225000.0, 1e-6);  // gamma m_batt S_batt / f (Table 1)
+  // Outside cruise the EPM model books nothing.
+  EnergyMonitorCore t(v, c.cosim.energy_monitor);
+  for (std::uint64_t k = 0; k <= 100; ++k) r = t.update(sample_at(k, 1100.0, V, 1));
+  EXPECT_EQ(r->out.energy_cruise_epm_J, 0.0);
+}
+
+}  // namespace
+}  // namespace ecoflight

@@ -211,3 +211,152 @@ TEST(PlantCore, AReferenceAloneDoesNotLeaveCruiseButAModeRequestUsesIt) {
 
 }  // namespace
 }  // namespace ecoflight
+
+namespace ecoflight {
+namespace {
+
+Config ground_config(const std::string& mode, double altitude_m = 200.0) {
+  Config c = default_config();
+  c.cosim.plant.initial_mode = mode;
+  c.cosim.plant.altitude_m = altitude_m;
+  c.cosim.plant.ground_contact = true;
+  return c;
+}
+
+TEST(PlantCoreGround, IdleStartsOnThePadWithTheMotorsAtRestAndStaysThere) {
+  Config c = ground_config("idle");
+  c.cosim.plant.initial_x_m = 12.0;
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  EXPECT_EQ(p.mode(), PlantMode::Idle);
+  EXPECT_TRUE(p.on_ground());
+  run(p, 2.0);
+  const auto s = p.sample();
+  EXPECT_EQ(s.x[sx::X], 12.0);
+  EXPECT_EQ(s.x[sx::Z], 0.0);
+  EXPECT_TRUE(s.on_ground);
+  EXPECT_EQ(s.touchdown.count, 0u);  // resting is not an impact
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(s.x[sx::W1 + i], 0.0);
+  // Eq. (28) at rest: the friction torque's R (T_f / K_T)^2 per motor, about 3 W.
+  EXPECT_NEAR(s.energy_cvode_eq28_J, 2.0 * 4 * MotorPowerModel::from(Vehicle::from(c.params)).c0_W, 0.5);
+  Config bad = c;
+  bad.cosim.plant.ground_contact = false;
+  EXPECT_THROW(PlantCore(Vehicle::from(bad.params), bad.cosim), std::invalid_argument);
+}
+
+TEST(PlantCoreGround, AnImpactIsInelasticAndRecordedAsATouchdown) {
+  // Hovering at 1.5 m, motors stopped: a free fall of 1.5 m, sqrt(2 g h) = 5.4 m/s at impact.
+  PlantCore p(Vehicle::from(ground_config("hold", 1.5).params), ground_config("hold", 1.5).cosim);
+  p.on_mode_command(ModeRequest{PlantMode::Idle, PlantPhase::Landing, 0.0, 0.0, 0.0});
+  run(p, 2.0);
+  const auto s = p.sample();
+  EXPECT_EQ(s.touchdown.count, 1u);
+  EXPECT_NEAR(s.touchdown.vertical_speed_mps, std::sqrt(2 * 9.807 * 1.5), 0.4);  // the motors spin down over ~0.1 s
+  EXPECT_TRUE(s.on_ground);
+  EXPECT_EQ(s.x[sx::Z], 0.0);
+  EXPECT_EQ(s.x[sx::VZ], 0.0);
+  EXPECT_EQ(s.x[sx::PHI], 0.0);
+  EXPECT_EQ(s.x[sx::THETA], 0.0);
+  run(p, 1.0);
+  EXPECT_EQ(p.sample().touchdown.count, 1u);
+}
+
+TEST(PlantCoreGround, LandModeSlowsTowardsTheGroundTouchesDownAtItsProfileSpeedAndStops) {
+  Config c = ground_config("hold", 10.0);
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  ModeRequest land{PlantMode::Land, PlantPhase::Landing, 0.0, 0.0, 0.0};
+  land.target_x_m = 0.4, land.target_y_m = -0.3;
+  p.on_mode_command(land);
+  double min_vz_above_5m = 0.0;
+  for (int i = 0; i < 3000 && p.mode() != PlantMode::Idle; ++i) {
+    p.step();
+    if (p.sample().x[sx::Z] > 5.0) min_vz_above_5m = std::min(min_vz_above_5m, p.sample().x[sx::VZ]);
+  }
+  const auto s = p.sample();
+  ASSERT_EQ(p.mode(), PlantMode::Idle) << "land mode did not reach the ground in 30 s";
+  EXPECT_EQ(s.touchdown.count, 1u);
+  EXPECT_NEAR(s.touchdown.vertical_speed_mps, c.cosim.plant.land_touchdown_speed_mps, 0.05);
+  EXPECT_LT(std::hypot(s.x[sx::X] - 0.4, s.x[sx::Y] + 0.3), 0.05);
+  EXPECT_LT(min_vz_above_5m, -1.0);  // faster higher up (cap 1.5 m/s)
+  EXPECT_GE(min_vz_above_5m, -c.cosim.plant.land_max_descent_mps - 0.1);
+}
+
+TEST(PlantCoreCommands, QueuedModeCommandsApplyAtTheirStepAndRepeatsAreIgnored) {
+  const Config c = cruise_config(10.0);
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  ModeRequest hold{PlantMode::Hold, PlantPhase::Hover, 200.0, 0.0, 0.0};
+  p.queue_mode_command(20, 1, hold);
+  for (int i = 0; i < 20; ++i) {
+    EXPECT_EQ(p.apply_due_commands(), 0);
+    EXPECT_EQ(p.mode(), PlantMode::Cruise);
+    p.step();
+  }
+  EXPECT_EQ(p.apply_due_commands(), 1);  // step 20
+  EXPECT_EQ(p.mode(), PlantMode::Hold);
+  ModeRequest cruise{PlantMode::Cruise, PlantPhase::Cruise, 200.0, 0.0, 9.0};
+  p.queue_mode_command(21, 2, cruise);
+  p.queue_mode_command(21, 2, cruise);  // the same desired mode again (the mission repeats it every tick)
+  p.step();
+  EXPECT_EQ(p.apply_due_commands(), 1);
+  EXPECT_EQ(p.last_command_id(), 2u);
+  p.queue_mode_command(5, 3, hold);  // a command for a past step applies at once
+  EXPECT_EQ(p.apply_due_commands(), 1);
+  EXPECT_EQ(p.mode(), PlantMode::Hold);
+}
+
+/// A reference the plant can fly exactly: its own open-loop response to constant motor
+/// accelerations (motor mode), sampled every 0.1 s.
+TrajectoryReference own_response(const Config& c, std::uint64_t id) {
+  Config m = c;
+  m.cosim.plant.initial_mode = "motor";
+  PlantCore p(Vehicle::from(m.params), m.cosim);
+  TrajectoryReference ref;
+  ref.request_id = id;
+  const std::array<double, 4> a{12.0, 12.0, 12.0, 12.0};  // a gentle climb
+  p.on_motor_command(a, 0);
+  for (int i = 0; i <= 30; ++i) {
+    ref.times_s.push_back(0.1 * i);
+    ref.states.push_back(p.sample().x);
+    ref.controls.push_back(a);
+    run(p, 0.1);
+  }
+  return ref;
+}
+
+TEST(PlantCoreTracking, ANamedReferenceStartsAtItsOwnTimeWaitsUntilItArrivesAndIsFlownExactly) {
+  Config c = default_config();
+  c.cosim.plant.initial_mode = "hold";
+  TrajectoryReference ref = own_response(c, 42);
+  ref.start_time_ns = 500'000'000;  // its t = 0 is the plant's t = 0.5 s
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  ModeRequest track{PlantMode::Trajectory, PlantPhase::Takeoff, 0.0, 0.0, 0.0};
+  track.trajectory_request_id = 42;
+  p.on_mode_command(track);
+  EXPECT_EQ(p.mode(), PlantMode::Hold);  // not there yet
+  ASSERT_TRUE(p.awaited_trajectory().has_value());
+  EXPECT_EQ(*p.awaited_trajectory(), 42u);
+  TrajectoryReference other = ref;
+  other.request_id = 41;
+  p.on_trajectory(other);  // another reply is not the one asked for
+  EXPECT_EQ(p.mode(), PlantMode::Hold);
+  run(p, 0.5);
+  p.on_trajectory(ref);
+  EXPECT_EQ(p.mode(), PlantMode::Trajectory);
+  EXPECT_FALSE(p.awaited_trajectory().has_value());
+  EXPECT_EQ(p.sample().trajectory_request_id, 42u);
+  double max_err = 0.0;
+  for (int i = 0; i < 300; ++i) {
+    p.step();
+    const auto s = p.sample();
+    const double tau = ns_to_s(s.sim_time_ns) - 0.5;
+    const auto j = static_cast<std::size_t>(std::lround(tau / 0.1));
+    if (std::abs(tau - 0.1 * static_cast<double>(j)) < 1e-9 && j < ref.states.size())
+      max_err = std::max(max_err, std::abs(s.x[sx::Z] - ref.states[j][sx::Z]));
+  }
+  // The feed-forward (the reference's thrust, attitude and motor accelerations) reproduces it;
+  // the feedback has almost nothing to do.
+  EXPECT_LT(max_err, 0.01);
+  EXPECT_GT(ref.states.back()[sx::Z] - ref.states.front()[sx::Z], 0.2);
+}
+
+}  // namespace
+}  // namespace ecoflight

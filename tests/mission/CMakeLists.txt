@@ -8,3 +8,30 @@ target_link_libraries(ecoflight_mission_tests PRIVATE ecoflight_mission_core eco
 target_include_directories(ecoflight_mission_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ecoflight_mission_tests PRIVATE ECOFLIGHT_MISSION_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/mission.yaml")
 gtest_discover_tests(ecoflight_mission_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS mission)
+
+# The whole flight as separate processes (the real binaries), one ctest per case, serialised with
+# the other CPU-heavy multi-process tests on the 2 cores (RESOURCE_LOCK cosim_cpu).
+add_executable(ecoflight_mission_multiprocess_tests test_mission_multiprocess.cpp)
+target_link_libraries(ecoflight_mission_multiprocess_tests PRIVATE ecoflight_mission_core ecoflight_plant_core ecoflight_energy_monitor_core
+                      ecoflight_cruise_regulator_core ecoflight_trajopt_service ecoflight::dds ecoflight_strict_gtest_main ecoflight_warnings)
+target_include_directories(ecoflight_mission_multiprocess_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set(MISSION_SERVICES ecoflight-plant ecoflight-energy-monitor ecoflight-cruise-regulator ecoflight-mission ecoflight-trajectory-optimizer ecoflight-status)
+add_dependencies(ecoflight_mission_multiprocess_tests ${MISSION_SERVICES})
+target_compile_definitions(ecoflight_mission_multiprocess_tests PRIVATE
+  ECOFLIGHT_PLANT_BIN="$<TARGET_FILE:ecoflight-plant>"
+  ECOFLIGHT_MONITOR_BIN="$<TARGET_FILE:ecoflight-energy-monitor>"
+  ECOFLIGHT_REGULATOR_BIN="$<TARGET_FILE:ecoflight-cruise-regulator>"
+  ECOFLIGHT_MISSION_BIN="$<TARGET_FILE:ecoflight-mission>"
+  ECOFLIGHT_OPTIMIZER_BIN="$<TARGET_FILE:ecoflight-trajectory-optimizer>"
+  ECOFLIGHT_STATUS_BIN="$<TARGET_FILE:ecoflight-status>"
+  ECOFLIGHT_MISSION_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/mission.yaml"
+  ECOFLIGHT_MISSION_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/runs")
+foreach(entry mission_lockstep:LockstepFlightLandsOnThePadTwiceBitIdenticalAndAsInOneProcess
+              mission_optimizer_killed:AnOptimizerKilledDuringCruiseAbortsTheMissionAndStopsThePlantNoHang
+              mission_realtime:RealTimeFlightOnAShortRouteLands)
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 name)
+  list(GET entry 1 gtest_case)
+  add_test(NAME ${name} COMMAND ecoflight_mission_multiprocess_tests --gtest_filter=MissionMultiprocess.${gtest_case})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 400 LABELS "mission;multiprocess" RESOURCE_LOCK cosim_cpu)
+endforeach()

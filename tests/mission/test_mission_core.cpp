@@ -1,1 +1,399 @@
+// MissionCore without DDS, without the optimizer and without the plant: scripted plant states and
+// fake replies drive every transition, the infeasible-take-off policy, timeouts and aborts.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include "ecoflight/config.hpp"
+#include "ecoflight/exit_codes.hpp"
+#include "mission_core.hpp"
+
+namespace ecoflight::mission {
+namespace {
+
+constexpr int kHold = 0, kCruise = 1, kTrajectory = 2, kIdle = 4, kLand = 5;
+
+Config mission_config() {
+  Config c = load_config_file(ECOFLIGHT_MISSION_CONFIG);
+  return c;
+}
+
+PlantView pad_state(std::uint64_t step) {
+  PlantView s;
+  s.step = step;
+  s.sim_time_ns = static_cast<std::int64_t>(step) * 10'000'000;
+  s.on_ground = true;
+  s.mode = kIdle;
+  return s;
+}
+
+/// A plan the fake optimizer returns: straight from x0 to xf over tf on 5 nodes.
+PlanReply plan_for(const PlanRequest& r, PlanStatus status = PlanStatus::Ok) {
+  PlanReply p;
+  p.request_id = r.request_id;
+  p.status = status;
+  p.reason = status == PlanStatus::Ok ? "Solve_Succeeded" : "Infeasible_Problem_Detected";
+  p.energy_J = 1000.0 * r.tf_s;
+  p.iterations = 10;
+  p.solve_time_s = 0.1;
+  if (status != PlanStatus::Ok) return p;
+  for (int i = 0; i <= 4; ++i) {
+    const double a = i / 4.0;
+    p.times_s.push_back(a * r.tf_s);
+    std::array<double, 16> x{};
+    for (std::size_t k = 0; k < 16; ++k) x[k] = (1 - a) * r.x0[k] + a * (r.xf_free[k] ? r.x0[k] : r.xf[k]);
+    p.states.push_back(x);
+    p.controls.push_back({0, 0, 0, 0});
+  }
+  return p;
+}
+
+/// Drives a core: `answer` is the latest answer, `requests` all requests so far.
+struct Driver {
+  MissionCore core;
+  std::vector<PlanRequest> requests;
+  std::optional<ModeOut> answer;
+  std::vector<std::string> events;
+  double wall = 0.0;
+  explicit Driver(const Config& c, bool lockstep = true) : core(c, lockstep, 500) {}
+  MissionCore::Output take(MissionCore::Output o) {
+    for (auto& r : o.requests) requests.push_back(r);
+    for (auto& e : o.events) events.push_back(e);
+    if (o.answer) answer = o.answer;
+    return o;
+  }
+  MissionCore::Output tick(const PlantView& s) { return take(core.on_tick(s, wall)); }
+  MissionCore::Output reply(const PlanReply& r) {
+    wall += 0.5;
+    return take(core.on_reply(r, wall));
+  }
+  /// Answers the newest request with `feasible(request)`, until no request is outstanding.
+  void serve(const std::function<bool(const PlanRequest&)>& feasible, int max = 50) {
+    for (int i = 0; i < max && core.waiting_for_plan(); ++i) {
+      const PlanRequest r = requests.back();
+      reply(plan_for(r, feasible(r) ? PlanStatus::Ok : PlanStatus::Infeasible));
+    }
+  }
+};
+
+bool joined(const std::vector<std::string>& ev, const std::string& what) {
+  for (const auto& e : ev)
+    if (e.find(what) != std::string::npos) return true;
+  return false;
+}
+
+TEST(MissionCore, PreflightPredictsThenPlansTheTakeoffAndAnswersStepZeroWithIt) {
+  Driver d(mission_config());
+  EXPECT_TRUE(d.core.due(0));
+  EXPECT_FALSE(d.core.due(5));
+  EXPECT_TRUE(d.core.due(10));
+  const auto o = d.tick(pad_state(0));
+  EXPECT_FALSE(o.answer.has_value());  // deferred: the plant holds step 0
+  ASSERT_EQ(d.core.deferred_step(), 0u);
+  ASSERT_EQ(d.requests.size(), 1u);
+  EXPECT_EQ(d.requests[0].purpose, Purpose::Prediction);
+  EXPECT_EQ(d.requests[0].xf[sx::Z], 2.0);                 // the gate above the pad
+  EXPECT_NEAR(d.requests[0].xf[sx::VZ], -(0.3 + 2.0 / 2.0), 1e-12);  // on land mode's profile
+  EXPECT_TRUE(d.requests[0].xf_free[sx::PSI]);
+  EXPECT_NEAR(d.requests[0].x0[sx::X], 5870.21, 1e-9);      // eq. (32), at the EPM optimum speed
+  EXPECT_NEAR(d.requests[0].x0[sx::VX], 11.93, 0.01);
+  d.serve([](const PlanRequest&) { return true; });
+  // Take-off: a probe at the requested 22 s, then the full solve there.
+  ASSERT_GE(d.requests.size(), 3u);
+  EXPECT_EQ(d.requests[1].purpose, Purpose::Takeoff);
+  EXPECT_TRUE(d.requests[1].probe);
+  EXPECT_EQ(d.requests[1].nodes, 100);
+  EXPECT_EQ(d.requests[1].tf_s, 22.0);
+  EXPECT_FALSE(d.requests[2].probe);
+  EXPECT_EQ(d.requests[2].nodes, 500);
+  // eq. (31) along the route, from the live pad state
+  EXPECT_EQ(d.requests[2].xf[sx::X], 200.0);
+  EXPECT_EQ(d.requests[2].xf[sx::Z], 200.0);
+  EXPECT_EQ(d.requests[2].xf[sx::VX], 11.0);
+  EXPECT_EQ(d.requests[2].xf[sx::THETA], 0.3);
+  EXPECT_EQ(d.requests[2].xf[sx::W1], 1172.3);
+  EXPECT_FALSE(d.requests[2].incentive);
+  ASSERT_TRUE(d.answer);
+  EXPECT_EQ(d.answer->step, 0u);
+  EXPECT_EQ(d.answer->mode, kTrajectory);
+  EXPECT_EQ(d.answer->trajectory_request_id, d.requests[2].request_id);
+  EXPECT_EQ(d.answer->trajectory_start_time_ns, 0);
+  EXPECT_EQ(d.core.phase(), Phase::Takeoff);
+  EXPECT_FALSE(d.core.deferred_step().has_value());
+  // The prediction names its models: eq. (28) OCPs and EPM x cruise distance.
+  const auto& p = d.core.prediction();
+  EXPECT_NEAR(p.cruise_distance_m, 6070.21 - 400.0, 1e-9);
+  EXPECT_NEAR(p.cruise_epm_Jpm, 42.49, 0.01);
+  EXPECT_NEAR(p.cruise_epm_J, p.cruise_epm_Jpm * p.cruise_distance_m, 1e-6);
+  EXPECT_GT(p.cruise_eq28_W, 2000.0);  // eq. (28) at the trim: ~2.2 kW, where the EPM model implies ~0.5 kW
+  EXPECT_NEAR(p.usable_J, 225000.0, 1e-6);
+  EXPECT_FALSE(p.verdict_ok());  // 5.67 km at 42.5 J/m alone is 241 kJ > 225 kJ
+  EXPECT_TRUE(joined(d.events, "ABOVE the usable"));
+}
+
+TEST(MissionCore, AnInfeasibleTakeoffSearchesTheShortestFeasibleHorizon) {
+  Driver d(mission_config());
+  d.tick(pad_state(0));
+  const double boundary = 36.6;  // the fake optimizer: feasible from here on
+  d.serve([&](const PlanRequest& r) { return r.purpose != Purpose::Takeoff || r.tf_s >= boundary; });
+  ASSERT_EQ(d.core.phase(), Phase::Takeoff) << d.core.detail();
+  const auto& plan = *d.core.report().takeoff_plan;
+  const double tf = plan.times_s.back();
+  EXPECT_GE(tf, boundary);
+  EXPECT_LE(tf - boundary, 0.5);  // mission.tf_search_resolution_s
+  // Probes on 100 nodes, then the final full solve; the first probe beyond 22 s is the bracket's top.
+  std::vector<double> probes;
+  for (const auto& r : d.requests)
+    if (r.purpose == Purpose::Takeoff && r.probe) probes.push_back(r.tf_s);
+  ASSERT_GE(probes.size(), 4u);
+  EXPECT_EQ(probes[0], 22.0);
+  EXPECT_EQ(probes[1], 60.0);
+  EXPECT_EQ(d.requests.back().nodes, 500);
+  EXPECT_NE(d.core.report().takeoff_policy_note.find("shortest feasible horizon"), std::string::npos);
+  EXPECT_NE(d.core.report().takeoff_policy_note.find("INFEASIBLE"), std::string::npos);
+}
+
+TEST(MissionCore, InfeasibleWithTheAbortPolicyOrNoFeasibleHorizonAborts) {
+  Config c = mission_config();
+  c.mission.infeasible_policy = "abort";
+  Driver a(c);
+  a.tick(pad_state(0));
+  a.serve([](const PlanRequest& r) { return r.purpose != Purpose::Takeoff; });
+  EXPECT_EQ(a.core.phase(), Phase::Aborted);
+  EXPECT_EQ(a.core.exit_code(), exit_code::kMissionAborted);
+  ASSERT_TRUE(a.answer);
+  EXPECT_EQ(a.answer->step, 0u);
+  EXPECT_EQ(a.answer->mode, kIdle);  // on the pad it stays idle
+  EXPECT_NE(a.core.report().end_reason.find("mission.infeasible_policy = abort"), std::string::npos);
+
+  Driver b(mission_config());
+  b.tick(pad_state(0));
+  b.serve([](const PlanRequest& r) { return r.purpose != Purpose::Takeoff; });
+  EXPECT_EQ(b.core.phase(), Phase::Aborted);
+  EXPECT_NE(b.core.report().end_reason.find("no feasible take-off up to tf = 60 s"), std::string::npos) << b.core.report().end_reason;
+}
+
+TEST(MissionCore, AReplyThatNeverComesIsRetriedThenTheMissionAborts) {
+  Config c = mission_config();
+  c.mission.plan_timeout_s = 10.0;
+  c.mission.plan_retries = 1;
+  Driver d(c);
+  d.tick(pad_state(0));
+  d.serve([](const PlanRequest&) { return true; }, 1);  // the prediction
+  ASSERT_TRUE(d.core.waiting_for_plan());
+  const auto first = d.requests.back().request_id;
+  d.take(d.core.on_wall_clock(d.wall + 9.0));
+  EXPECT_EQ(d.requests.back().request_id, first);  // not yet
+  d.take(d.core.on_wall_clock(d.wall + 10.5));
+  ASSERT_NE(d.requests.back().request_id, first);  // re-sent with a new id
+  EXPECT_TRUE(joined(d.events, "retrying"));
+  const double resent = d.wall + 10.5;
+  // The late reply to the first request is not taken.
+  d.take(d.core.on_reply(plan_for(d.requests[d.requests.size() - 2]), resent + 1));
+  EXPECT_TRUE(d.core.waiting_for_plan());
+  d.take(d.core.on_wall_clock(resent + 11.0));
+  EXPECT_EQ(d.core.phase(), Phase::Aborted);
+  EXPECT_EQ(d.core.exit_code(), exit_code::kMissionAborted);
+  EXPECT_NE(d.core.report().end_reason.find("no reply from the trajectory optimizer"), std::string::npos);
+  EXPECT_NE(d.core.report().end_reason.find("2 attempts"), std::string::npos);
+  ASSERT_TRUE(d.answer);
+  EXPECT_EQ(d.answer->step, 0u);  // the deferred step is answered: the plant is not left waiting
+  EXPECT_EQ(d.core.report().plans.back().status, PlanStatus::Timeout);
+}
+
+TEST(MissionCore, ALostPredictionDoesNotStopTheFlightAndALostOptimizerFailsAtOnce) {
+  Config c = mission_config();
+  c.mission.plan_retries = 0;
+  Driver d(c);
+  d.tick(pad_state(0));
+  d.take(d.core.on_wall_clock(c.mission.plan_timeout_s + 1.0));  // the prediction times out
+  EXPECT_FALSE(d.core.prediction().landing_known);
+  ASSERT_TRUE(d.core.waiting_for_plan());
+  EXPECT_EQ(d.requests.back().purpose, Purpose::Takeoff);
+  d.take(d.core.on_optimizer_lost("the trajectory optimizer's heartbeat says it stopped", d.wall));
+  EXPECT_EQ(d.core.phase(), Phase::Aborted);
+  EXPECT_NE(d.core.report().end_reason.find("heartbeat says it stopped"), std::string::npos);
+}
+
+TEST(MissionCore, ARejectedRequestAbortsWithTheReason) {
+  Driver d(mission_config());
+  d.tick(pad_state(0));
+  PlanReply r = plan_for(d.requests.back(), PlanStatus::Invalid);
+  r.reason = "x0[2] (z) is not finite";
+  d.reply(r);  // the prediction: its failure only leaves the landing out
+  EXPECT_EQ(d.core.phase(), Phase::Preflight);
+  PlanReply t = plan_for(d.requests.back(), PlanStatus::Invalid);
+  t.reason = "tf_s must be positive";
+  d.reply(t);
+  EXPECT_EQ(d.core.phase(), Phase::Aborted);
+  EXPECT_NE(d.core.report().end_reason.find("rejected by the optimizer: tf_s must be positive"), std::string::npos);
+}
+
+TEST(MissionCore, AnEnergyVerdictOfAbortRefusesToFly) {
+  Config c = mission_config();
+  c.mission.energy_verdict = "abort";
+  Driver d(c);
+  d.tick(pad_state(0));
+  d.serve([](const PlanRequest&) { return true; });
+  EXPECT_EQ(d.core.phase(), Phase::Aborted);
+  EXPECT_NE(d.core.report().end_reason.find("exceeds the usable"), std::string::npos);
+  EXPECT_EQ(d.answer->mode, kIdle);
+}
+
+/// The whole flight with scripted plant states (positions along x at 200 m).
+TEST(MissionCore, EveryTransitionOfTheFlight) {
+  Driver d(mission_config());
+  d.tick(pad_state(0));
+  d.serve([](const PlanRequest&) { return true; });
+  ASSERT_EQ(d.core.phase(), Phase::Takeoff);
+  const double tf = d.core.report().takeoff_plan->times_s.back();
+  const auto tf_step = static_cast<std::uint64_t>(std::lround(tf * 100));
+  // During take-off the desired mode is repeated, with the same command id.
+  PlantView s = pad_state(10);
+  s.on_ground = false, s.mode = kTrajectory, s.trajectory_request_id = d.answer->trajectory_request_id;
+  const auto id = d.answer->command_id;
+  d.tick(s);
+  EXPECT_EQ(d.answer->command_id, id);
+  EXPECT_EQ(d.answer->step, 10u);
+  // At the plan's end: cruise along the corridor line through the origin pad, at the airspeed flown.
+  PlantView e = s;
+  e.step = (tf_step / 10 + 1) * 10, e.sim_time_ns = static_cast<std::int64_t>(e.step) * 10'000'000;
+  e.x[sx::X] = 200.0, e.x[sx::Z] = 200.0, e.x[sx::VX] = 11.0, e.airspeed_mps = 11.0;
+  d.tick(e);
+  EXPECT_EQ(d.core.phase(), Phase::Cruise);
+  EXPECT_EQ(d.answer->mode, kCruise);
+  EXPECT_EQ(d.answer->airspeed_mps, 11.0);
+  EXPECT_EQ(d.answer->altitude_m, 200.0);
+  EXPECT_EQ(d.answer->target_x_m, 0.0);
+  EXPECT_EQ(d.answer->target_y_m, 0.0);
+  EXPECT_GT(d.answer->command_id, id);
+  // Cruise until 200 m before the destination pad.
+  PlantView c = e;
+  c.mode = kCruise, c.trajectory_request_id = 0;
+  c.step += 10, c.sim_time_ns += 100'000'000, c.x[sx::X] = 5869.0;
+  d.tick(c);
+  EXPECT_EQ(d.core.phase(), Phase::Cruise);
+  const std::size_t before = d.requests.size();
+  c.step += 10, c.sim_time_ns += 100'000'000, c.x[sx::X] = 5870.5, c.x[sx::Y] = 0.2, c.x[sx::THETA] = 0.26;
+  const auto o = d.tick(c);
+  EXPECT_EQ(d.core.phase(), Phase::Landing);
+  EXPECT_FALSE(o.answer.has_value());  // deferred while the landing is planned
+  ASSERT_GT(d.requests.size(), before);
+  const PlanRequest& probe = d.requests.back();
+  EXPECT_EQ(probe.purpose, Purpose::Landing);
+  EXPECT_EQ(probe.x0, c.x);  // the live state
+  EXPECT_EQ(probe.sim_time_ns, c.sim_time_ns);
+  EXPECT_TRUE(probe.incentive);
+  EXPECT_EQ(probe.destination_m[0], 6070.21);
+  EXPECT_EQ(probe.destination_m[2], 0.0);
+  // A repeat of the deferred step (the plant re-sends) gets no answer.
+  EXPECT_FALSE(d.tick(c).answer.has_value());
+  d.serve([](const PlanRequest&) { return true; });
+  ASSERT_TRUE(d.answer);
+  EXPECT_EQ(d.answer->step, c.step);
+  EXPECT_EQ(d.answer->mode, kTrajectory);
+  EXPECT_EQ(d.answer->trajectory_start_time_ns, c.sim_time_ns);
+  // The plan flown: land mode over the pad.
+  const double ltf = d.core.report().landing_plan->times_s.back();
+  PlantView l = c;
+  l.mode = kTrajectory, l.trajectory_request_id = d.answer->trajectory_request_id;
+  l.step += static_cast<std::uint64_t>(std::lround(ltf * 100)) + 10;
+  l.sim_time_ns = static_cast<std::int64_t>(l.step) * 10'000'000;
+  l.x[sx::X] = 6070.2, l.x[sx::Z] = 2.0;
+  d.tick(l);
+  EXPECT_EQ(d.answer->mode, kLand);
+  EXPECT_EQ(d.answer->target_x_m, 6070.21);
+  // Touchdown: the plant's land detector went idle.
+  PlantView t = l;
+  t.step += 30, t.sim_time_ns += 300'000'000, t.mode = kIdle, t.on_ground = true, t.x[sx::Z] = 0.0;
+  t.x[sx::X] = 6070.3, t.x[sx::Y] = 0.1, t.touchdown_count = 1, t.touchdown_time_ns = t.sim_time_ns - 50'000'000;
+  t.touchdown_vertical_speed_mps = 0.31;
+  d.tick(t);
+  EXPECT_EQ(d.core.phase(), Phase::Landed);
+  EXPECT_EQ(d.answer->mode, kIdle);
+  EXPECT_TRUE(d.core.report().touched_down);
+  EXPECT_NEAR(d.core.report().touchdown_position_error_m, std::hypot(0.09, 0.1), 1e-9);
+  EXPECT_EQ(d.core.report().touchdown_vertical_speed_mps, 0.31);
+  // After mission.post_landing_s the last tick waits for the monitor's state of its own step.
+  PlantView f = t;
+  f.step += 100, f.sim_time_ns += 1'000'000'000;
+  d.take(d.core.on_energy(EnergyView{f.step - 1, 0, 1.0, {}, 0.0, 1.0, 1.0, 0.0}));
+  const auto w = d.tick(f);
+  EXPECT_FALSE(w.done);
+  EXPECT_FALSE(w.answer.has_value());
+  const auto done = d.take(d.core.on_energy(EnergyView{f.step, f.sim_time_ns, 123.0, {1, 2, 3, 4}, 50.0, 0.9, 0.95, 0.0}));
+  EXPECT_TRUE(done.done);
+  ASSERT_TRUE(done.answer);
+  EXPECT_EQ(done.answer->step, f.step);
+  EXPECT_EQ(d.core.exit_code(), 0);
+  ASSERT_TRUE(d.core.report().final_energy);
+  EXPECT_EQ(d.core.report().final_energy->energy_eq28_J, 123.0);
+  EXPECT_EQ(d.core.report().end_phase, Phase::Landed);
+  // Phases in order.
+  std::vector<Phase> phases;
+  for (const auto& p : d.core.report().phases) phases.push_back(p.phase);
+  EXPECT_EQ(phases, (std::vector<Phase>{Phase::Preflight, Phase::Takeoff, Phase::Cruise, Phase::Landing, Phase::Landed}));
+}
+
+TEST(MissionCore, APlantThatLeavesTheDesiredModeGetsItAgainAndAWatchdogEndsAStuckFlight) {
+  Config c = mission_config();
+  c.mission.max_duration_s = 100.0;
+  Driver d(c);
+  d.tick(pad_state(0));
+  d.serve([](const PlanRequest&) { return true; });
+  const double tf = d.core.report().takeoff_plan->times_s.back();
+  PlantView s = pad_state((static_cast<std::uint64_t>(tf * 100) / 10 + 1) * 10);
+  s.on_ground = false, s.mode = kTrajectory, s.x[sx::Z] = 200.0, s.airspeed_mps = 11.0;
+  d.tick(s);
+  ASSERT_EQ(d.answer->mode, kCruise);
+  const auto id = d.answer->command_id;
+  // The plant fell back to hold (e.g. a command timeout): after two ticks the mission re-sends.
+  s.mode = kHold;
+  for (int i = 0; i < 3; ++i) s.step += 10, s.sim_time_ns += 100'000'000, d.tick(s);
+  EXPECT_GT(d.answer->command_id, id);
+  EXPECT_EQ(d.answer->mode, kCruise);
+  EXPECT_TRUE(joined(d.events, "re-sending it"));
+  // Stuck: the watchdog.
+  s.mode = kCruise;
+  s.step = 10010, s.sim_time_ns = 100'100'000'000;
+  d.tick(s);
+  EXPECT_EQ(d.core.phase(), Phase::Aborted);
+  EXPECT_NE(d.core.report().end_reason.find("mission.max_duration_s"), std::string::npos);
+  // The plant ending first aborts too.
+  Driver e(mission_config());
+  e.tick(pad_state(0));
+  e.take(e.core.on_plant_ended("ERROR at step 0: lockstep timeout"));
+  EXPECT_EQ(e.core.phase(), Phase::Aborted);
+  EXPECT_EQ(e.core.exit_code(), exit_code::kMissionAborted);
+}
+
+TEST(MissionCore, RealTimePlansAheadAndStartsALateTakeoffLaterOnThePad) {
+  Config c = mission_config();
+  c.cosim.sim.time_mode = "realtime";
+  c.cosim.sim.speed_factor = 10.0;
+  Driver d(c, false);
+  EXPECT_TRUE(d.core.due(3));  // real time: the first state at or after the next tick
+  const auto o = d.tick(pad_state(3));
+  EXPECT_TRUE(o.answer.has_value());  // nobody waits in real time
+  EXPECT_EQ(o.answer->mode, kIdle);
+  EXPECT_FALSE(d.core.due(12));
+  EXPECT_TRUE(d.core.due(13));
+  d.serve([](const PlanRequest&) { return true; }, 1);  // the prediction
+  // The take-off is requested for 2 wall s x 10 = 20 sim s ahead.
+  EXPECT_EQ(d.requests.back().sim_time_ns, 30'000'000 + 20'000'000'000LL);
+  // Meanwhile the vehicle sits on the pad far past that start: the plan is started later.
+  d.tick(pad_state(2500));
+  d.serve([](const PlanRequest&) { return true; });
+  ASSERT_EQ(d.core.phase(), Phase::Takeoff);
+  ASSERT_TRUE(d.answer);
+  EXPECT_EQ(d.answer->mode, kTrajectory);
+  EXPECT_EQ(d.answer->trajectory_start_time_ns, 25'000'000'000LL + 200'000'000);  // two ticks after the last state
+  EXPECT_EQ(d.answer->step, 2520u);
+  EXPECT_EQ(d.core.report().late_plans, 1u);
+  EXPECT_TRUE(joined(d.events, "still on the pad"));
+}
+
+}  // namespace
+}  // namespace ecoflight::mission

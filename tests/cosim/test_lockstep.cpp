@@ -1,0 +1,229 @@
+// The plant's step loop without DDS: the decision procedure (Master) with injected time, the
+// real-time schedule (Pacer), and the threaded loop (StepLoop) driven by fake participants.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "ecoflight/lockstep.hpp"
+
+namespace ecoflight::lockstep {
+namespace {
+
+using namespace std::chrono_literals;
+
+Timing fast_timing() {
+  Timing t;
+  t.step_timeout_s = 0.5;
+  t.startup_timeout_s = 1.0;
+  t.resend_s = 0.05;
+  t.busy_timeout_s = 3.0;
+  t.liveliness_timeout_s = 0.4;
+  return t;
+}
+
+TEST(LockstepMaster, AdvancesWhenEveryDueParticipantAnsweredAndTheExtrasHold) {
+  Master m(fast_timing());
+  m.gate().add("monitor", 1);
+  m.gate().add("regulator", 5);
+  const auto t0 = Clock::now();
+  m.begin(0, t0);
+  EXPECT_EQ(m.poll(t0).kind, Master::Decision::Wait);
+  m.report("monitor", 0);
+  const auto d = m.poll(t0);
+  EXPECT_EQ(d.kind, Master::Decision::Wait);
+  ASSERT_EQ(d.missing.size(), 1u);
+  EXPECT_EQ(d.missing[0], "regulator");
+  m.report("regulator", 0);
+  EXPECT_EQ(m.poll(t0).kind, Master::Decision::Advance);
+  EXPECT_EQ(m.poll(t0, {"trajectory reply to request 7"}).kind, Master::Decision::Wait);
+  // Step 1: only the monitor is due.
+  m.begin(1, t0);
+  m.report("monitor", 1);
+  EXPECT_EQ(m.poll(t0).kind, Master::Decision::Advance);
+}
+
+TEST(LockstepMaster, ResendsAtItsPeriodThenTimesOutNamingWhoIsMissing) {
+  Master m(fast_timing());
+  m.gate().add("monitor", 1);
+  m.gate().add("regulator", 5);
+  const auto t0 = Clock::now();
+  m.begin(5, t0);
+  m.report("monitor", 5);
+  m.report("regulator", 0);
+  const auto w = m.poll(t0 + 10ms);
+  EXPECT_EQ(w.kind, Master::Decision::Wait);
+  EXPECT_LE(w.wake, t0 + 50ms + 1ms);  // the next re-send
+  EXPECT_EQ(m.poll(t0 + 60ms).kind, Master::Decision::Resend);
+  EXPECT_EQ(m.poll(t0 + 61ms).kind, Master::Decision::Wait);  // the next one is due 50 ms later
+  const auto d = m.poll(t0 + 600ms);
+  ASSERT_EQ(d.kind, Master::Decision::Timeout);
+  EXPECT_NE(d.message.find("no step-5 input from regulator (last step 0)"), std::string::npos) << d.message;
+  EXPECT_EQ(d.message.find("monitor"), std::string::npos) << d.message;
+}
+
+TEST(LockstepMaster, StepZeroHasTheStartupTimeout) {
+  Master m(fast_timing());
+  m.gate().add("monitor", 1);
+  const auto t0 = Clock::now();
+  m.begin(0, t0);
+  EXPECT_NE(m.poll(t0 + 700ms).kind, Master::Decision::Timeout);  // 0.7 s < startup 1 s
+  EXPECT_EQ(m.poll(t0 + 1100ms).kind, Master::Decision::Timeout);
+}
+
+TEST(LockstepMaster, ABusyParticipantWithAFreshHeartbeatMayTakeTheBusyTimeout) {
+  Master m(fast_timing());
+  m.gate().add("mission", 10);
+  const auto t0 = Clock::now();
+  m.begin(10, t0);
+  m.heartbeat("mission", PeerState::Busy, "planning take-off", t0);
+  // Heartbeats keep coming while it plans: no timeout at 2 s (> step timeout 0.5 s).
+  for (int i = 1; i <= 20; ++i) m.heartbeat("mission", PeerState::Busy, "planning", t0 + i * 100ms);
+  EXPECT_NE(m.poll(t0 + 2000ms).kind, Master::Decision::Timeout);
+  // Its heartbeat stops (the process died while planning): stale after 0.4 s, then a timeout.
+  const auto d = m.poll(t0 + 2500ms);
+  ASSERT_EQ(d.kind, Master::Decision::Timeout);
+  EXPECT_NE(d.message.find("no heartbeat from mission"), std::string::npos) << d.message;
+  // Busy with fresh heartbeats, but past the busy timeout: a timeout that says so.
+  Master b(fast_timing());
+  b.gate().add("mission", 10);
+  b.begin(10, t0);
+  b.heartbeat("mission", PeerState::Busy, "planning", t0 + 3100ms);
+  const auto e = b.poll(t0 + 3200ms);
+  ASSERT_EQ(e.kind, Master::Decision::Timeout);
+  EXPECT_NE(e.message.find("sim.busy_timeout_s"), std::string::npos) << e.message;
+}
+
+TEST(LockstepMaster, AFailedParticipantEndsTheRunAtOnceAFinishedOneNormallyWhenItOwesTheStep) {
+  Master m(fast_timing());
+  m.gate().add("regulator", 5);
+  m.gate().add("mission", 10);
+  const auto t0 = Clock::now();
+  m.begin(3, t0);  // nobody owes step 3
+  EXPECT_EQ(m.poll(t0).kind, Master::Decision::Advance);
+  m.heartbeat("mission", PeerState::Finished, "landed", t0);
+  EXPECT_EQ(m.poll(t0).kind, Master::Decision::Advance);  // finished, but owes nothing now
+  m.begin(10, t0);
+  m.report("regulator", 10);
+  const auto d = m.poll(t0);
+  ASSERT_EQ(d.kind, Master::Decision::Ended);
+  EXPECT_TRUE(d.normal);
+  EXPECT_NE(d.message.find("mission finished: landed"), std::string::npos);
+  m.heartbeat("regulator", PeerState::Failed, "exit code 3", t0);
+  m.begin(11, t0);
+  const auto f = m.poll(t0);
+  ASSERT_EQ(f.kind, Master::Decision::Ended);
+  EXPECT_FALSE(f.normal);
+  EXPECT_NE(f.message.find("regulator failed: exit code 3"), std::string::npos);
+}
+
+TEST(LockstepPacer, AbsoluteScheduleAndReanchoringAfterAStall) {
+  Pacer p(10'000'000, 2.0, 0.5);  // 10 ms steps at 2x: a step every 5 ms of wall time
+  const auto t0 = Clock::now();
+  p.start(t0, 100);
+  EXPECT_EQ(p.due(100), t0);
+  EXPECT_EQ(p.due(300), t0 + 1000ms);
+  EXPECT_FALSE(p.check_lag(300, t0 + 1200ms));  // 0.2 s behind: catches up
+  EXPECT_TRUE(p.check_lag(300, t0 + 2000ms));   // 1 s behind > 0.5 s: re-anchored
+  EXPECT_EQ(p.reanchors(), 1u);
+  EXPECT_NEAR(p.lag_lost_s(), 1.0, 1e-9);
+  EXPECT_EQ(p.due(300), t0 + 2000ms);
+  EXPECT_EQ(p.due(302), t0 + 2010ms);
+}
+
+/// A fake co-simulation on threads: the "plant" is a counter, a "monitor" thread answers every
+/// published step, a "regulator" every 5th.
+struct FakeRun {
+  std::atomic<std::uint64_t> published{0};
+  std::atomic<int> publishes{0};
+  std::atomic<std::uint64_t> stepped{0};
+  std::atomic<bool> stop{false};
+};
+
+TEST(StepLoop, LockstepRunsWithThreadedParticipantsAndCountsSteps) {
+  FakeRun f;
+  StepLoop::Hooks h;
+  StepLoop* loop_ptr = nullptr;
+  std::vector<std::thread> answers;
+  std::mutex am;
+  h.publish = [&] {
+    const std::uint64_t k = f.stepped.load();
+    f.published = k;
+    ++f.publishes;
+    // Participants answer from other threads, as DDS listeners do.
+    std::lock_guard l(am);
+    answers.emplace_back([&, k] {
+      loop_ptr->report("monitor", k);
+      if (k % 5 == 0) loop_ptr->report("regulator", k);
+    });
+  };
+  h.apply_inputs = [] {};
+  h.step = [&](std::uint64_t k) { f.stepped = k + 1; };
+  StepLoop loop(fast_timing(), true, 10'000'000, 1.0, 1.0, h);
+  loop_ptr = &loop;
+  loop.add_participant("monitor", 1);
+  loop.add_participant("regulator", 5);
+  const auto r = loop.run(0, 200, [] { return false; });
+  for (auto& t : answers) t.join();
+  EXPECT_EQ(r.kind, StepLoop::Result::Finished) << r.message;
+  EXPECT_EQ(r.final_step, 200u);
+  EXPECT_EQ(f.stepped.load(), 200u);
+  EXPECT_EQ(loop.stats().steps, 200u);
+}
+
+TEST(StepLoop, ASilentParticipantIsATimeoutNotAHang) {
+  StepLoop::Hooks h;
+  h.publish = [] {};
+  h.apply_inputs = [] {};
+  h.step = [](std::uint64_t) {};
+  Timing t = fast_timing();
+  t.startup_timeout_s = 0.3;
+  StepLoop loop(t, true, 10'000'000, 1.0, 1.0, h);
+  loop.add_participant("monitor", 1);
+  const auto t0 = Clock::now();
+  const auto r = loop.run(0, 10, [] { return false; });
+  const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_EQ(r.kind, StepLoop::Result::Timeout);
+  EXPECT_NE(r.message.find("monitor (last step none)"), std::string::npos) << r.message;
+  EXPECT_GE(took, 0.3);
+  EXPECT_LT(took, 2.0);
+  EXPECT_GE(loop.stats().resends, 4u);  // re-published every 50 ms while it waited
+}
+
+TEST(StepLoop, AnEndWithServiceEndsARealTimeRun) {
+  StepLoop::Hooks h;
+  std::atomic<std::uint64_t> k{0};
+  StepLoop* lp = nullptr;
+  h.publish = [] {};
+  h.apply_inputs = [] {};
+  h.step = [&](std::uint64_t s) {
+    k = s + 1;
+    if (s == 50) lp->heartbeat("mission", PeerState::Finished, "landed");
+  };
+  StepLoop loop(fast_timing(), false, 10'000'000, 100.0, 1.0, h);  // 100x: 0.1 ms per step
+  lp = &loop;
+  loop.end_with("mission");
+  EXPECT_TRUE(loop.watches("mission"));
+  EXPECT_FALSE(loop.watches("regulator"));
+  const auto r = loop.run(0, 0, [] { return false; });
+  EXPECT_EQ(r.kind, StepLoop::Result::Finished);
+  EXPECT_NE(r.message.find("mission finished: landed"), std::string::npos);
+  EXPECT_EQ(k.load(), 51u);
+}
+
+TEST(StepLoop, RealTimeKeepsTheSpeedFactor) {
+  StepLoop::Hooks h;
+  h.publish = [] {};
+  h.apply_inputs = [] {};
+  h.step = [](std::uint64_t) {};
+  StepLoop loop(fast_timing(), false, 10'000'000, 4.0, 1.0, h);  // 100 steps of 10 ms at 4x: 0.25 s
+  const auto t0 = Clock::now();
+  const auto r = loop.run(0, 100, [] { return false; });
+  const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_EQ(r.kind, StepLoop::Result::Finished);
+  EXPECT_GE(took, 0.24);
+  EXPECT_LT(took, 0.6);
+}
+
+}  // namespace
+}  // namespace ecoflight::lockstep
