@@ -53,11 +53,16 @@ sim:
   step_ns: 10000000  # [ns] Simulation step (integer nanoseconds)
   duration_s: 40  # [s] Simulated time after which the plant finishes (0 = until signalled)
   speed_factor: 1  # [-] Realtime mode: simulated seconds per wall-clock second
-  lockstep_wait_for: "energy_monitor,cruise_regulator"  # [-] Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator)
+  lockstep_wait_for: "energy_monitor,cruise_regulator"  # [-] Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator, mission)
   lockstep_timeout_s: 5  # [s] Lockstep: wall time to wait for one step's inputs before failing
   startup_timeout_s: 20  # [s] Lockstep: wall time to wait for step 0's inputs (includes discovery)
   startup_min_plant_readers: 0  # [-] Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state
   lockstep_resend_s: 0.05  # [s] Lockstep: re-publish the current plant state this often while waiting
+  end_with: ""  # [-] Comma-separated services whose end ends the plant's run in either time mode (FINISHED: normally; ERROR/STOPPED: exit 13), e.g. mission
+  plant_state_reliable: false  # [-] PlantState is sent reliably, so the energy monitor gets every step without the plant waiting for it each time: lockstep then waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results are bit-identical
+  busy_timeout_s: 300  # [s] Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long
+  liveliness_timeout_s: 5  # [s] A waited-for participant whose heartbeat is older than this is not working; after sim.lockstep_timeout_s the plant gives up
+  realtime_max_lag_s: 1  # [s] Realtime: behind schedule by more than this, the plant re-anchors its schedule instead of catching up in a burst (0: never)
 dds:
   domain_id: 0  # [-] DDS domain id (env ECOFLIGHT_DOMAIN_ID overrides)
   vehicle_id: 1  # [-] Vehicle id, the key of every topic (env ECOFLIGHT_VEHICLE_ID overrides)
@@ -66,17 +71,23 @@ dds:
   heartbeat_period_s: 1  # [s] Service status heartbeat period (wall clock)
   log_level: info  # [-] Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)
 plant:
-  initial_mode: cruise  # [-] Flight mode at start
+  initial_mode: cruise  # [-] Flight mode at start (idle: on the ground at the initial position, motors at rest)
+  initial_x_m: 0  # [m] Initial position, earth x
+  initial_y_m: 0  # [m] Initial position, earth y
   initial_airspeed_mps: 5  # [m/s] Cruise: trimmed airspeed at start
   altitude_m: 200  # [m] Cruise altitude z (eq. 31: 200 m)
   heading_rad: 0  # [rad] Cruise heading psi (0 = +x)
   drag_model: body  # [-] Aerodynamic drag of eqs. (15)-(17): body C_D1 A_1 (literal), all three sections, or none
+  ground_contact: true  # [-] The ground z = 0 carries the vehicle (the optimizer's smooth support) and stops it inelastically on impact
   clamp_motor_speed: true  # [-] Limit commanded motor speeds to motor.max_speed_radps
   cvode_rtol: 1e-08  # [-] CVODE relative tolerance
   cvode_atol: 1e-08  # [-] CVODE absolute tolerance (every state and the energy)
   cvode_max_step_s: 0  # [s] CVODE maximum internal step (0 = no limit)
   controller_rate_hz: 100  # [Hz] Onboard flight controller rate (its period must be a multiple of sim.step_ns)
   command_timeout_s: 1  # [s] Without airspeed commands for this long (sim time) the plant falls back to hover
+  land_touchdown_speed_mps: 0.3  # [m/s] Land mode: descent speed at the ground
+  land_time_constant_s: 2  # [s] Land mode: the descent speed is touchdown speed + height / this (slows towards the ground)
+  land_max_descent_mps: 1.5  # [m/s] Land mode: descent speed cap
   wind:
     steady_x_mps: 0  # [m/s] Steady wind, earth x
     steady_y_mps: 0  # [m/s] Steady wind, earth y
@@ -136,3 +147,32 @@ optimizer:
     print_level: 0  # [-] Ipopt print_level (its own console output)
     print_timing_statistics: false  # [-] Ipopt print_timing_statistics: where the solve time went (kept in the Solution, printed by ecoflight-plan --timing)
     options: ""  # [-] Any further Ipopt options as "name=value;name=value" (integer, number or string; applied last)
+mission:
+  rate_hz: 10  # [Hz] Mission ticks in sim time (its period must be a multiple of sim.step_ns); lockstep: the plant waits for each
+  origin_x_m: 0  # [m] Take-off pad, earth x
+  origin_y_m: 0  # [m] Take-off pad, earth y
+  destination_x_m: 6070.21  # [m] Landing pad, earth x (eq. 33: 6070.21)
+  destination_y_m: 0  # [m] Landing pad, earth y
+  cruise_altitude_m: 200  # [m] Corridor altitude (eq. 31: 200 m)
+  takeoff_distance_m: 200  # [m] Take-off ends this far along the route (eq. 31: 200 m)
+  takeoff_speed_mps: 11  # [m/s] Speed along the route at the end of take-off (eq. 31: 11)
+  takeoff_pitch_rad: 0.3  # [rad] Pitch at the end of take-off (eq. 31: 0.3)
+  takeoff_motor_speed_radps: 1172.3  # [rad/s] Motor speeds at the end of take-off (eq. 31: 1172.3)
+  takeoff_tf_s: 22  # [s] Take-off horizon requested first (paper: 22 s)
+  landing_distance_m: 200  # [m] Landing starts this far before the destination, along the route (eqs. 32-33: 200 m)
+  landing_tf_s: 22  # [s] Landing horizon requested first (paper: 22 s)
+  landing_incentive: true  # [-] Landing plan with the eq. (17) incentive (destination: the pad)
+  landing_gate_height_m: 2  # [m] The landing plan ends this high over the pad, descending on land mode's profile; land mode flies the rest
+  plan_nodes: 0  # [-] Collocation nodes of the plans (0: optimizer.nodes)
+  infeasible_policy: shortest_feasible_tf  # [-] An infeasible plan: search the shortest feasible horizon (bisection), or abort the mission
+  tf_search_max_s: 60  # [s] Horizon search: upper end of the bracket
+  tf_search_resolution_s: 0.5  # [s] Horizon search: stop at this bracket width
+  tf_search_nodes: 100  # [-] Horizon search: nodes of the feasibility probes
+  tf_margin_s: 0  # [s] Horizon search: added to the shortest feasible horizon
+  plan_timeout_s: 30  # [s] Wall time to wait for one trajectory reply
+  plan_retries: 1  # [-] Re-sends of a trajectory request whose reply timed out
+  energy_verdict: warn  # [-] Pre-flight prediction above the usable energy: fly and flag it (warn, the paper's choice) or abort
+  post_landing_s: 1  # [s] Sim time on the pad after touchdown before the mission ends
+  max_duration_s: 1800  # [s] Sim time after which the mission aborts (a watchdog: a flight that no longer progresses)
+  realtime_plan_lead_s: 2  # [s] Real time: a plan starts this many wall seconds after its request (sim lead = this x sim.speed_factor)
+  report_dir: ""  # [-] Directory for the mission report (Markdown, CSV); empty: none
