@@ -12,4 +12,7 @@ trap 'rm -rf "$tmp"' EXIT
 /usr/bin/python3 "$ROOT/scripts/plot_epm.py" "$tmp/epm.csv" "$ROOT/docs/figures" "$tmp/optima.txt"
 "$ROOT/scripts/cosim_fig7.sh" "$BUILD"
 /usr/bin/python3 "$ROOT/scripts/plot_trajectories.py" "$ROOT/docs/results" "$ROOT/docs/figures"  # Figs. 8-10
+# The whole mission (docs/mission.md): flown by the services, rendered from its report.
+"$ROOT/deploy/local/ecoflight-launch" -b "$BUILD" -o "$tmp/mission" > "$tmp/mission.out"
+/usr/bin/python3 "$ROOT/scripts/plot_mission.py" "$tmp/mission/report" "$ROOT/docs/figures" mission_
 echo "figures written to docs/figures/" >&2

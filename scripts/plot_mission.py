@@ -1,11 +1,12 @@
 #!/usr/bin/python3
 """Render the mission report's figures from the files ecoflight-mission writes (--report-dir).
 
-usage: /usr/bin/python3 scripts/plot_mission.py REPORT_DIR [OUT_DIR]
+usage: /usr/bin/python3 scripts/plot_mission.py REPORT_DIR [OUT_DIR [PREFIX]]
 
 Reads timeline.csv (every mission tick), takeoff_plan.csv and landing_plan.csv (the flown plans,
 their node times from the plan's start), plan_starts.csv and phases.csv; writes into OUT_DIR
-(default REPORT_DIR): altitude_airspeed.png, power.png, energy.png and path.png.
+(default REPORT_DIR): altitude_airspeed.png, power.png, energy.png and path.png, each name
+preceded by PREFIX (default none; scripts/make-figures.sh uses "mission_" for docs/figures/).
 """
 import csv
 import os
@@ -48,6 +49,7 @@ def main(argv):
         return 2
     src = argv[1]
     out = argv[2] if len(argv) > 2 else src
+    prefix = argv[3] if len(argv) > 3 else ""
     os.makedirs(out, exist_ok=True)
     ticks = read(os.path.join(src, "timeline.csv"))
     if not ticks:
@@ -78,7 +80,7 @@ def main(argv):
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "altitude_airspeed.png"), dpi=110)
+    fig.savefig(os.path.join(out, prefix + "altitude_airspeed.png"), dpi=110)
     plt.close(fig)
 
     # 2. Power against time, coloured by phase.
@@ -99,7 +101,7 @@ def main(argv):
     ax.set_title("Electrical power of the four motors (eq. 28, plant state at each mission tick)")
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "power.png"), dpi=110)
+    fig.savefig(os.path.join(out, prefix + "power.png"), dpi=110)
     plt.close(fig)
 
     # 3. Usable energy left: eq. (28) throughout, and the paper's models (EPM in cruise).
@@ -128,7 +130,7 @@ def main(argv):
     ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "energy.png"), dpi=110)
+    fig.savefig(os.path.join(out, prefix + "energy.png"), dpi=110)
     plt.close(fig)
 
     # 4. x-z path: planned and flown, take-off and landing zoomed, and the whole route.
@@ -154,9 +156,9 @@ def main(argv):
         a.grid(alpha=0.3)
         a.legend()
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "path.png"), dpi=110)
+    fig.savefig(os.path.join(out, prefix + "path.png"), dpi=110)
     plt.close(fig)
-    print("plot_mission: wrote altitude_airspeed.png, power.png, energy.png, path.png to " + out)
+    print("plot_mission: wrote %saltitude_airspeed.png, %spower.png, %senergy.png, %spath.png to %s" % (prefix, prefix, prefix, prefix, out))
     return 0
 
 
