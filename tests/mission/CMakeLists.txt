@@ -35,3 +35,7 @@ foreach(entry mission_lockstep:LockstepFlightLandsOnThePadTwiceBitIdenticalAndAs
   add_test(NAME ${name} COMMAND ecoflight_mission_multiprocess_tests --gtest_filter=MissionMultiprocess.${gtest_case})
   set_tests_properties(${name} PROPERTIES TIMEOUT 400 LABELS "mission;multiprocess" RESOURCE_LOCK cosim_cpu)
 endforeach()
+
+# The local launcher's exit codes and teardown.
+add_test(NAME mission_launcher COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launcher.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(mission_launcher PROPERTIES TIMEOUT 120 LABELS "mission;multiprocess" RESOURCE_LOCK cosim_cpu)
