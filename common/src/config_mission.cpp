@@ -38,6 +38,8 @@ void add_mission(SchemaBuilder& b) {
   b.number("mission.post_landing_s", EF_FIELD(mission.post_landing_s), non_negative, "s", "Sim time on the pad after touchdown before the mission ends");
   b.number("mission.max_duration_s", EF_FIELD(mission.max_duration_s), positive, "s",
            "Sim time after which the mission aborts (a watchdog: a flight that no longer progresses)");
+  b.number("mission.startup_timeout_s", EF_FIELD(mission.startup_timeout_s), positive, "s",
+           "Wall time to wait for the plant's first state; then the mission aborts (exit 30)");
   b.number("mission.realtime_plan_lead_s", EF_FIELD(mission.realtime_plan_lead_s), positive, "s",
            "Real time: a plan starts this many wall seconds after its request (sim lead = this x sim.speed_factor)");
   b.text("mission.report_dir", EF_FIELD(mission.report_dir), "Directory for the mission report (Markdown, CSV); empty: none");

@@ -174,5 +174,6 @@ mission:
   energy_verdict: warn  # [-] Pre-flight prediction above the usable energy: fly and flag it (warn, the paper's choice) or abort
   post_landing_s: 1  # [s] Sim time on the pad after touchdown before the mission ends
   max_duration_s: 1800  # [s] Sim time after which the mission aborts (a watchdog: a flight that no longer progresses)
+  startup_timeout_s: 120  # [s] Wall time to wait for the plant's first state; then the mission aborts (exit 30)
   realtime_plan_lead_s: 2  # [s] Real time: a plan starts this many wall seconds after its request (sim lead = this x sim.speed_factor)
   report_dir: ""  # [-] Directory for the mission report (Markdown, CSV); empty: none

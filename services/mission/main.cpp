@@ -328,6 +328,15 @@ int run(edds::ServiceContext& ctx) {
       return core.exit_code();
     }
     if (plant_ended && final_step) return core.exit_code();
+    if (!final_step && last_tick == 0 && core.phase() == Phase::Preflight && core.report().phases.empty() &&
+        wall() > cfg.mission.startup_timeout_s) {
+      const std::string why = "no plant state within mission.startup_timeout_s = " + std::to_string(cfg.mission.startup_timeout_s) +
+                              " s (is the plant running on domain " + std::to_string(P.settings().domain_id) + ", prefix '" +
+                              P.settings().topic_prefix + "'?)";
+      spdlog::error("{}", why);
+      ctx.heartbeat.set(edds::Heartbeat::State::Error, why, exit_code::kMissionAborted);
+      return exit_code::kMissionAborted;
+    }
     handle(core.on_wall_clock(wall()));
     if (planning && wall() - last_status_wall >= ctx.config.cosim.dds.heartbeat_period_s) {
       last_status_wall = wall();

@@ -37,6 +37,7 @@ struct MissionConfig {
   std::string energy_verdict = "warn";        // warn | abort: a prediction above the usable energy
   double post_landing_s = 1.0;                // sim time on the pad before the mission ends
   double max_duration_s = 1800.0;             // sim time after which the mission aborts (a watchdog)
+  double startup_timeout_s = 120.0;           // wall time to wait for the plant's first state
   double realtime_plan_lead_s = 2.0;          // real time: wall seconds a plan starts after its request
   std::string report_dir = "";                // report (Markdown, CSV) here; "" = none
 };
