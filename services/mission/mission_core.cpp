@@ -474,13 +474,51 @@ PlanRequest MissionCore::prediction_request() {
   return landing_request(sr, m.landing_tf_s, plan_nodes_of(cfg_));
 }
 
+std::array<double, 16> MissionCore::admissible(std::array<double, 16> x, Output& out) const {
+  // The optimizer rejects an x0 outside its bounds. The live state can be a hair outside them: a
+  // pitch above pi/10 while cruise accelerates, a motor overshooting omega_max by a fraction of a
+  // rad/s, a vehicle resting a hair below the plane. Such a state is moved onto the bound (the
+  // tracking controller absorbs the difference), and the log says so.
+  const double tilt = cfg_.optimizer.max_tilt_rad * (1.0 - 1e-9), w_max = vehicle_.p.motor.max_speed_radps;
+  std::string changed;
+  auto note = [&](const char* what, double from, double to) {
+    changed += (changed.empty() ? "" : ", ") + std::string(what) + " " + num(from, 10) + " -> " + num(to, 10);
+  };
+  if (cfg_.optimizer.tilt_constraint == "total_tilt") {
+    const double c = std::cos(x[sx::PHI]) * std::cos(x[sx::THETA]);
+    if (c < std::cos(tilt)) {
+      // Shrink both angles alike until the total tilt is on the bound (bisection on the factor).
+      double lo = 0.0, hi = 1.0;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (std::cos(mid * x[sx::PHI]) * std::cos(mid * x[sx::THETA]) >= std::cos(tilt) ? lo : hi) = mid;
+      }
+      note("phi", x[sx::PHI], lo * x[sx::PHI]), note("theta", x[sx::THETA], lo * x[sx::THETA]);
+      x[sx::PHI] *= lo, x[sx::THETA] *= lo;
+    }
+  } else {
+    for (int i : {sx::PHI, sx::THETA}) {
+      const auto k = static_cast<std::size_t>(i);
+      if (std::abs(x[k]) > tilt) note(i == sx::PHI ? "phi" : "theta", x[k], std::copysign(tilt, x[k])), x[k] = std::copysign(tilt, x[k]);
+    }
+  }
+  for (int i = sx::W1; i <= sx::W4; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double w = std::clamp(x[k], 0.0, w_max);
+    if (w != x[k]) note("motor speed", x[k], w), x[k] = w;
+  }
+  if (x[sx::Z] < 0.0) note("z", x[sx::Z], 0.0), x[sx::Z] = 0.0;
+  if (!changed.empty()) out.events.push_back("x0 moved onto the optimizer's bounds: " + changed);
+  return x;
+}
+
 void MissionCore::start_search(Purpose p, const PlantView& s, std::int64_t start_ns, const std::array<double, 16>& x0, double wall_s,
                                Output& out) {
   Search sr{};
   sr.purpose = p;
   sr.step = lockstep_ ? s.step : static_cast<std::uint64_t>(start_ns / step_ns_);
   sr.start_ns = start_ns;
-  sr.x0 = x0;
+  sr.x0 = admissible(x0, out);
   sr.tf_first = p == Purpose::Takeoff ? cfg_.mission.takeoff_tf_s : cfg_.mission.landing_tf_s;
   sr.stage = Search::FirstProbe;
   search_ = sr;

@@ -271,6 +271,7 @@ class MissionCore {
   PlanRequest takeoff_request(const Search& sr, double tf, long nodes);
   PlanRequest landing_request(const Search& sr, double tf, long nodes);
   PlanRequest prediction_request();
+  std::array<double, 16> admissible(std::array<double, 16> x, Output& out) const;
   void start_search(Purpose p, const PlantView& s, std::int64_t start_ns, const std::array<double, 16>& x0, double wall_s, Output& out);
   void search_next(double wall_s, Output& out);
   void search_reply(const PlanReply& r, double wall_s, Output& out);

@@ -337,6 +337,22 @@ TEST(MissionCore, EveryTransitionOfTheFlight) {
   EXPECT_EQ(phases, (std::vector<Phase>{Phase::Preflight, Phase::Takeoff, Phase::Cruise, Phase::Landing, Phase::Landed}));
 }
 
+TEST(MissionCore, ALiveStateAHairOutsideTheOptimizersBoundsIsMovedOntoThem) {
+  // Seen in real time: cruise still accelerating at the landing start, pitch 0.31424 > pi/10.
+  Driver d(mission_config());
+  PlantView s = pad_state(0);
+  s.x[sx::THETA] = 0.31424, s.x[sx::W1] = 1200.3, s.x[sx::Z] = -1e-6;
+  d.tick(s);
+  d.serve([](const PlanRequest&) { return true; }, 1);  // the prediction; then the take-off from s
+  const PlanRequest& r = d.requests.back();
+  ASSERT_EQ(r.purpose, Purpose::Takeoff);
+  EXPECT_LE(std::abs(r.x0[sx::THETA]), std::acos(-1.0) / 10.0);
+  EXPECT_NEAR(r.x0[sx::THETA], std::acos(-1.0) / 10.0, 1e-9);
+  EXPECT_EQ(r.x0[sx::W1], 1200.0);
+  EXPECT_EQ(r.x0[sx::Z], 0.0);
+  EXPECT_TRUE(joined(d.events, "x0 moved onto the optimizer's bounds: theta 0.31424"));
+}
+
 TEST(MissionCore, APlantThatLeavesTheDesiredModeGetsItAgainAndAWatchdogEndsAStuckFlight) {
   Config c = mission_config();
   c.mission.max_duration_s = 100.0;

@@ -161,7 +161,7 @@ TEST(MissionMultiprocess, LockstepFlightLandsOnThePadTwiceBitIdenticalAndAsInOne
 
 TEST(MissionMultiprocess, AnOptimizerKilledDuringCruiseAbortsTheMissionAndStopsThePlantNoHang) {
   std::string cfg = read_file(ECOFLIGHT_MISSION_CONFIG);
-  cfg += "mission:\n  plan_timeout_s: 4\n  plan_retries: 1\n";
+  cfg += "mission:\n  plan_timeout_s: 10\n  plan_retries: 1\n";  // the take-off's solves must fit on a loaded machine
   MissionRun r("optimizer_killed", 2, cfg);
   // The test watches the mission's phase on DDS.
   std::mutex m;
