@@ -222,6 +222,14 @@ int run(edds::ServiceContext& ctx) {
   };
   auto handle = [&](MissionCore::Output out) -> void {
     for (const auto& e : out.events) spdlog::info("{}", e);
+    // The heartbeat says WAITING before anything here can block (waiting for the optimizer to be
+    // discovered), so that the plant, which holds the step meanwhile, waits for the mission.
+    const bool now_planning = core.waiting_for_plan() || core.deferred_step().has_value();
+    if (now_planning != planning) {
+      planning = now_planning;
+      ctx.heartbeat.set(planning ? edds::Heartbeat::State::Waiting : edds::Heartbeat::State::Running,
+                        planning ? core.waiting_detail(wall()) : std::string(to_string(core.phase())));
+    }
     for (const auto& r : out.requests) {
       if (!wait_for_optimizer(cfg.mission.plan_timeout_s))
         spdlog::warn("no trajectory optimizer on '{}' yet; request {} is sent anyway and may time out",
@@ -236,12 +244,6 @@ int run(edds::ServiceContext& ctx) {
       if (!mode_writer.write(msg)) spdlog::warn("DDS refused the mode command of step {}", out.answer->step);
       answered[out.answer->step] = *out.answer;
       while (answered.size() > 8) answered.erase(answered.begin());
-    }
-    const bool now_planning = core.waiting_for_plan() || core.deferred_step().has_value();
-    if (now_planning != planning) {
-      planning = now_planning;
-      ctx.heartbeat.set(planning ? edds::Heartbeat::State::Waiting : edds::Heartbeat::State::Running,
-                        planning ? core.waiting_detail(wall()) : std::string(to_string(core.phase())));
     }
     if (out.done && !final_step) {
       final_step = last_tick;

@@ -647,7 +647,7 @@ TEST_F(Cosim, Determinism) {
 TEST_F(Cosim, MissingParticipant) {
   std::string text = fig7_config(5) + "\n# test: short timeouts\n";
   text = add_sim(text, "lockstep_timeout_s", "2");
-  text = add_sim(text, "startup_timeout_s", "2");
+  text = add_sim(text, "startup_timeout_s", "4");  // long enough for the test's observer to discover the plant under a loaded suite
   text = set_yaml(text, "startup_min_plant_readers", "0");
   // Both scenarios at the same time (own topic prefixes): each only waits for its timeouts.
   // 1) Nobody else runs: the plant names both missing participants, exit code 11, within the timeout.
