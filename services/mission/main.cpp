@@ -224,8 +224,12 @@ int run(edds::ServiceContext& ctx) {
     for (const auto& e : out.events) spdlog::info("{}", e);
     // The heartbeat says WAITING before anything here can block (waiting for the optimizer to be
     // discovered), so that the plant, which holds the step meanwhile, waits for the mission.
+    // A mission that just ended says so first: a RUNNING in between would tell the plant, which has
+    // held this step for the planning, that the mission is neither busy nor failed, only late.
     const bool now_planning = core.waiting_for_plan() || core.deferred_step().has_value();
-    if (now_planning != planning) {
+    if (out.done && core.exit_code() != exit_code::kOk) {
+      planning = now_planning;
+    } else if (now_planning != planning) {
       planning = now_planning;
       ctx.heartbeat.set(planning ? edds::Heartbeat::State::Waiting : edds::Heartbeat::State::Running,
                         planning ? core.waiting_detail(wall()) : std::string(to_string(core.phase())));

@@ -139,6 +139,14 @@ ModeOut MissionCore::mode(std::uint64_t step, std::int64_t t_ns, int plant_mode,
   return o;
 }
 
+bool MissionCore::settled_at_hold_point(const PlantView& s) const {
+  constexpr double kMaxSpeed_mps = 0.1, kMaxTilt_rad = 0.02, kMaxRate_radps = 0.05, kMaxOffset_m = 0.5;
+  return std::hypot(std::hypot(s.x[sx::VX], s.x[sx::VY]), s.x[sx::VZ]) < kMaxSpeed_mps && std::abs(s.x[sx::PHI]) < kMaxTilt_rad &&
+         std::abs(s.x[sx::THETA]) < kMaxTilt_rad && std::abs(s.x[sx::P]) < kMaxRate_radps &&
+         std::abs(s.x[sx::Q]) < kMaxRate_radps &&
+         std::hypot(s.x[sx::X] - hold_point_m_[0], s.x[sx::Y] - hold_point_m_[1]) < kMaxOffset_m;
+}
+
 ModeOut MissionCore::hold_or_idle(const PlantView& s) {
   return mode(s.step, s.sim_time_ns, s.on_ground ? kIdle : kHold, kPhaseHover);
 }
@@ -400,8 +408,10 @@ MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
       }
       break;
     case Phase::Hold:
-      // Real time: a landing plan came late; re-plan once the vehicle hovers.
-      if (!outstanding_ && std::hypot(std::hypot(s.x[sx::VX], s.x[sx::VY]), s.x[sx::VZ]) < 0.3) {
+      // Real time: a landing plan came late; re-plan once the vehicle hovers at the hold point,
+      // where the hold keeps it until the plan starts. Slow alone is not enough: coming from
+      // cruise speed it is slowest where it turns back, pitched, metres past the point.
+      if (!outstanding_ && settled_at_hold_point(s)) {
         const std::int64_t start_ns = s.sim_time_ns + s_to_ns(realtime_lead_s_);
         out.events.push_back("hovering; re-planning the landing from here");
         touchdowns_at_landing_start_ = s.touchdown_count;
@@ -641,8 +651,13 @@ void MissionCore::plan_ready(const PlanReply& r, double wall_s, Output& out) {
       return abort("plans keep coming after their start (" + std::to_string(report_.late_plans) + " late)", out);
     const PlantView& now = *last_state_;
     if (sr.purpose == Purpose::Landing && !now.on_ground) {
+      // Hold here: the point is named, so that the re-plan below knows where the vehicle will
+      // hover (it overshoots it first when it comes from cruise speed).
       desired_ = mode(now.step, now.sim_time_ns, kHold, kPhaseLanding);
+      desired_.target_x_m = now.x[sx::X], desired_.target_y_m = now.x[sx::Y];
+      hold_point_m_ = {now.x[sx::X], now.x[sx::Y]};
       enter(Phase::Hold, now, "landing plan late; hovering to re-plan", out);
+      out.answer = desired_;  // now, not at the next tick
       return;
     }
     std::array<double, 16> x0 = now.x;

@@ -266,6 +266,7 @@ class MissionCore {
   // Helpers.
   ModeOut mode(std::uint64_t step, std::int64_t t_ns, int plant_mode, int flight_phase);
   ModeOut hold_or_idle(const PlantView& s);
+  bool settled_at_hold_point(const PlantView& s) const;
   void enter(Phase p, const PlantView& s, const std::string& why, Output& out);
   void send(PlanRequest r, double wall_s, Output& out, int attempt = 0);
   PlanRequest takeoff_request(const Search& sr, double tf, long nodes);
@@ -321,6 +322,7 @@ class MissionCore {
   std::uint32_t touchdowns_at_landing_start_ = 0;
   int aborted_code_ = 0;
   double realtime_lead_s_ = 0.0;           // current lead (doubles after a late reply)
+  std::array<double, 2> hold_point_m_{};   // real time: where a late landing holds (x, y)
   double tick_epm_J_ = 0.0;
   int mismatch_ticks_ = 0;                 // consecutive ticks the plant flew another mode than desired
   int reasserts_ = 0;

@@ -411,5 +411,60 @@ TEST(MissionCore, RealTimePlansAheadAndStartsALateTakeoffLaterOnThePad) {
   EXPECT_TRUE(joined(d.events, "still on the pad"));
 }
 
+TEST(MissionCore, RealTimeALateLandingPlanHoldsAtANamedPointAndRePlansOnlyOnceSettledThere) {
+  Config c = mission_config();
+  c.cosim.sim.time_mode = "realtime";
+  c.cosim.sim.speed_factor = 10.0;
+  Driver d(c, false);
+  d.tick(pad_state(3));
+  d.serve([](const PlanRequest&) { return true; });
+  PlantView s = pad_state(13);
+  d.tick(s);
+  d.serve([](const PlanRequest&) { return true; });
+  ASSERT_EQ(d.core.phase(), Phase::Takeoff);
+  // Fly the take-off plan to its end: cruise.
+  s.on_ground = false, s.mode = kTrajectory, s.trajectory_request_id = d.answer->trajectory_request_id;
+  const std::int64_t end_ns = d.answer->trajectory_start_time_ns +
+                              static_cast<std::int64_t>(std::llround(d.core.report().takeoff_plan->times_s.back() * 1e9));
+  s.step = static_cast<std::uint64_t>(end_ns / 10'000'000) + 10, s.sim_time_ns = static_cast<std::int64_t>(s.step) * 10'000'000;
+  s.x[sx::X] = 200.0, s.x[sx::Z] = 200.0, s.x[sx::VX] = 11.9, s.airspeed_mps = 11.9;
+  d.tick(s);
+  ASSERT_EQ(d.core.phase(), Phase::Cruise);
+  // The landing start 20 s (sim) ahead: requested for then, from the predicted state.
+  s.mode = kCruise, s.step += 10, s.sim_time_ns += 100'000'000, s.x[sx::X] = 5870.21 - 11.9 * 20.0 + 1.0;
+  d.tick(s);
+  ASSERT_TRUE(d.core.waiting_for_plan());
+  d.serve([](const PlanRequest&) { return true; }, 1);  // the probe
+  ASSERT_TRUE(d.core.waiting_for_plan());
+  // The full solve comes when the vehicle is past the plan's start: hold, at a named point.
+  s.step += 2500, s.sim_time_ns += 25'000'000'000LL, s.x[sx::X] += 11.9 * 25.0;
+  d.tick(s);
+  d.reply(plan_for(d.requests.back()));
+  ASSERT_EQ(d.core.phase(), Phase::Hold);
+  EXPECT_EQ(d.core.report().late_plans, 1u);
+  ASSERT_TRUE(d.answer);
+  EXPECT_EQ(d.answer->mode, kHold);
+  EXPECT_EQ(d.answer->target_x_m, s.x[sx::X]);
+  EXPECT_EQ(d.answer->target_y_m, s.x[sx::Y]);
+  const double hold_x = s.x[sx::X];
+  const std::size_t before = d.requests.size();
+  // Turning back 23 m past the point, slow but pitched: not yet.
+  PlantView turn = s;
+  turn.mode = kHold, turn.step += 500, turn.sim_time_ns += 5'000'000'000LL;
+  turn.x[sx::X] = hold_x + 23.4, turn.x[sx::VX] = -0.17, turn.x[sx::VZ] = 0.14, turn.x[sx::THETA] = -0.314;
+  d.tick(turn);
+  EXPECT_EQ(d.requests.size(), before);
+  // Settled at the point: re-plan from there, for a start the lead (doubled) ahead.
+  PlantView still = turn;
+  still.step += 1500, still.sim_time_ns += 15'000'000'000LL;
+  still.x[sx::X] = hold_x + 0.01, still.x[sx::VX] = 0.001, still.x[sx::VZ] = 0.0, still.x[sx::THETA] = 0.0;
+  d.tick(still);
+  ASSERT_GT(d.requests.size(), before);
+  EXPECT_EQ(d.requests.back().purpose, Purpose::Landing);
+  EXPECT_EQ(d.requests.back().x0[sx::X], still.x[sx::X]);
+  EXPECT_EQ(d.requests.back().sim_time_ns, still.sim_time_ns + 40'000'000'000LL);
+  EXPECT_TRUE(joined(d.events, "re-planning the landing from here"));
+}
+
 }  // namespace
 }  // namespace ecoflight::mission

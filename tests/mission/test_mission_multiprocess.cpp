@@ -208,7 +208,9 @@ TEST(MissionMultiprocess, RealTimeFlightOnAShortRouteLands) {
   std::string cfg = read_file(ECOFLIGHT_MISSION_CONFIG);
   cfg = std::regex_replace(cfg, std::regex("time_mode: lockstep"), "time_mode: realtime\n  speed_factor: 20");
   cfg += "mission:\n  destination_x_m: 1000\n";
-  cfg = std::regex_replace(cfg, std::regex("  ground_contact: true"), "  ground_contact: true\n  command_timeout_s: 5");
+  // At 20x, 1 s of sim time is 50 ms of wall time: while the optimizer computes the landing on one of
+  // the 2 cores, the regulator's commands can be later than that. 20 s of sim time is 1 s of wall time.
+  cfg = std::regex_replace(cfg, std::regex("  ground_contact: true"), "  ground_contact: true\n  command_timeout_s: 20");
   MissionRun r("realtime", 3, cfg);
   r.start_all();
   ASSERT_FALSE(::testing::Test::HasFatalFailure());
