@@ -1,0 +1,116 @@
+#!/usr/bin/python3
+"""Rewrites ecoflight's Kubernetes manifests into what `podman kube play` 4.3 runs.
+
+podman 4.3 plays Pod, Deployment, ConfigMap, PersistentVolumeClaim and Service documents, but no
+Job ("YAML document does not contain any supported kube kind"). Each Job becomes the Pod of its
+template, under the Job's name and labels, with the template's restartPolicy (Never): the same
+containers, probes, volumes and init containers; only the Job's retry and deadline bookkeeping is
+gone, which kube-play.sh replaces (it waits for the containers' exit codes itself).
+
+podman gives no Service a DNS name either: on a network with DNS it resolves pod names. So a
+single-replica Deployment that a Service selects becomes a Pod named after the Service (restart
+policy Always, as in the Deployment): its clients reach it by the Service's name, as in a cluster.
+
+Options:
+  --set CONFIGMAP.KEY=VALUE   replace one ConfigMap entry (e.g. ecoflight-env.ECOFLIGHT_DOMAIN_ID=7)
+  --set-file CONFIGMAP.KEY=PATH   replace one ConfigMap entry by a file's text (kube-play.sh -c CONFIG)
+  --image IMAGE               replace every container image
+Reads FILE (or stdin), writes the result to stdout, documents in their order.
+"""
+import argparse
+import sys
+
+import yaml
+
+
+def job_to_pod(job):
+    template = job["spec"]["template"]
+    meta = {"name": job["metadata"]["name"]}
+    labels = dict(job["metadata"].get("labels", {}))
+    labels.update(template.get("metadata", {}).get("labels", {}))
+    if labels:
+        meta["labels"] = labels
+    spec = dict(template["spec"])
+    spec.setdefault("restartPolicy", "Never")
+    return {"apiVersion": "v1", "kind": "Pod", "metadata": meta, "spec": spec}
+
+
+def deployment_to_pod(dep, name):
+    template = dep["spec"]["template"]
+    meta = {"name": name}
+    labels = dict(template.get("metadata", {}).get("labels", {}))
+    if labels:
+        meta["labels"] = labels
+    spec = dict(template["spec"])
+    spec.setdefault("restartPolicy", "Always")
+    return {"apiVersion": "v1", "kind": "Pod", "metadata": meta, "spec": spec}
+
+
+def service_backends(docs):
+    """Deployment name -> Service name, for each Service that selects exactly one single-replica Deployment."""
+    result = {}
+    for svc in docs:
+        if svc.get("kind") != "Service":
+            continue
+        selector = svc.get("spec", {}).get("selector") or {}
+        if not selector:
+            continue
+        chosen = [d for d in docs if d.get("kind") == "Deployment"
+                  and selector.items() <= d["spec"]["template"].get("metadata", {}).get("labels", {}).items()]
+        if len(chosen) == 1 and chosen[0]["spec"].get("replicas", 1) == 1:
+            result[chosen[0]["metadata"]["name"]] = svc["metadata"]["name"]
+    return result
+
+
+def set_image(doc, image):
+    spec = doc.get("spec", {})
+    pod_spec = spec if doc["kind"] == "Pod" else spec.get("template", {}).get("spec", {})
+    for key in ("initContainers", "containers"):
+        for c in pod_spec.get(key, []):
+            c["image"] = image
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("file", nargs="?", default="-")
+    ap.add_argument("--set", action="append", default=[], metavar="CONFIGMAP.KEY=VALUE")
+    ap.add_argument("--set-file", action="append", default=[], metavar="CONFIGMAP.KEY=PATH")
+    ap.add_argument("--image")
+    args = ap.parse_args()
+    text = sys.stdin.read() if args.file == "-" else open(args.file, encoding="utf-8").read()
+    docs = [d for d in yaml.safe_load_all(text) if d]
+
+    overrides = {}
+    for s, from_file in [(s, False) for s in args.set] + [(s, True) for s in args.set_file]:
+        name_key, sep, value = s.partition("=")
+        name, dot, key = name_key.partition(".")
+        if not sep or not dot or not name or not key:
+            ap.error(f"--set/--set-file want CONFIGMAP.KEY=VALUE, got '{s}'")
+        if from_file:
+            with open(value, encoding="utf-8") as f:
+                value = f.read()
+        overrides.setdefault(name, {})[key] = value
+
+    backends = service_backends(docs)
+    out = []
+    for d in docs:
+        if d.get("kind") == "Job":
+            d = job_to_pod(d)
+        elif d.get("kind") == "Deployment" and d["metadata"]["name"] in backends:
+            d = deployment_to_pod(d, backends[d["metadata"]["name"]])
+        if d.get("kind") == "ConfigMap" and d["metadata"]["name"] in overrides:
+            data = d.setdefault("data", {})
+            for key, value in overrides.pop(d["metadata"]["name"]).items():
+                if key not in data:
+                    sys.exit(f"kube_play_compat: ConfigMap {d['metadata']['name']} has no key {key}")
+                data[key] = value
+        if args.image and d.get("kind") in ("Pod", "Deployment"):
+            set_image(d, args.image)
+        out.append(d)
+    if overrides:
+        sys.exit(f"kube_play_compat: no ConfigMap named {', '.join(overrides)}")
+    yaml.safe_dump_all(out, sys.stdout, sort_keys=False, default_flow_style=False, width=120)
+
+
+if __name__ == "__main__":
+    main()
