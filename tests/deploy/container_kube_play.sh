@@ -21,6 +21,12 @@ if ! command -v podman >/dev/null 2>&1; then
   exit 77
 fi
 . "$ROOT/deploy/containers/common.sh"   # CONTAINERS_CONF, the cache directory
+# Installed but unable to work here (e.g. in a chroot without /sys or cgroups): a skip that says
+# why, not a failure of ecoflight. Everything after this check that fails is a failure.
+if ! info=$(podman info --format '{{.Host.OCIRuntime.Name}} {{.Host.NetworkBackend}}' 2>&1); then
+  echo "SKIP: podman cannot run on this machine: $(printf '%s' "$info" | tail -1)"
+  exit 77
+fi
 step() { echo "[container-test $(date +%H:%M:%S)] $*"; }
 die() { echo "FAIL: $*"; exit 1; }
 
