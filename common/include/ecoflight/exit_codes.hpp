@@ -12,10 +12,14 @@ inline constexpr int kDds = 10;              // DDS participant/topic/reader/wri
 inline constexpr int kLockstepTimeout = 11;  // lockstep: a participant did not deliver its step in time
 inline constexpr int kSimulation = 12;       // plant integration failed (CVODE error, non-finite state)
 inline constexpr int kParticipantFailed = 13;  // lockstep: a participant the plant waits for reported an error or stopped
+inline constexpr int kPlantLost = 14;          // a follower: the plant went silent (sim.peer_timeout_s) or reported an error
+inline constexpr int kDuplicateVehicle = 15;   // another service of the same kind already runs this vehicle id on the domain
 // Trajectory-optimizer client (ecoflight-plan-client).
 inline constexpr int kTrajectoryTimeout = 20;  // no service matched, or no reply, within --timeout
 inline constexpr int kTrajectoryInvalid = 21;  // the service rejected the request (reason printed)
 inline constexpr int kTrajectoryFailed = 22;   // solved without success: infeasible, iteration limit, solver error
+inline constexpr int kTrajectoryBusy = 23;     // the service refused for its own state (queue full): retry later
+inline constexpr int kTrajectoryServiceLost = 24;  // the service died (heartbeat lost) while the request was outstanding
 // Mission (ecoflight-mission).
 inline constexpr int kMissionAborted = 30;  // the mission gave up (no plan, no reply, energy verdict); the report says why
 }  // namespace ecoflight::exit_code
