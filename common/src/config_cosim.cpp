@@ -28,6 +28,10 @@ void add_cosim(SchemaBuilder& b) {
            "A waited-for participant whose heartbeat is older than this is not working; after sim.lockstep_timeout_s the plant gives up");
   b.number("sim.realtime_max_lag_s", EF_FIELD(cosim.sim.realtime_max_lag_s), non_negative, "s",
            "Realtime: behind schedule by more than this, the plant re-anchors its schedule instead of catching up in a burst (0: never)");
+  b.number("sim.peer_timeout_s", EF_FIELD(cosim.sim.peer_timeout_s), positive, "s",
+           "Followers (monitor, regulator, recorder, mission): the plant's heartbeat silent this long, or a restarted plant, ends them with exit 14");
+  b.number("sim.peer_startup_timeout_s", EF_FIELD(cosim.sim.peer_startup_timeout_s), positive, "s",
+           "Followers: no heartbeat of a plant at all within this long after their start ends them with exit 14");
   // dds
   b.integer("dds.domain_id", EF_FIELD(cosim.dds.domain_id), 0, 232, "-", "DDS domain id (env ECOFLIGHT_DOMAIN_ID overrides)");
   b.integer("dds.vehicle_id", EF_FIELD(cosim.dds.vehicle_id), 0, 4'294'967'295L, "-", "Vehicle id, the key of every topic (env ECOFLIGHT_VEHICLE_ID overrides)");

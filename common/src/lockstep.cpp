@@ -117,6 +117,76 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
   return d;
 }
 
+// ------------------------------------------------------------------------------------- PeerWatch
+
+void PeerWatch::heartbeat(std::uint64_t instance, PeerState state, std::uint64_t step, const std::string& detail,
+                          Clock::time_point now) {
+  if (!seen_) {
+    seen_ = true, instance_ = instance;
+  } else if (instance != instance_) {
+    // Another instance: a twin while ours is alive (ignored; it refuses by itself), a restart after.
+    const bool ours_alive = std::chrono::duration<double>(now - last_).count() <= t_.silent_timeout_s &&
+                            state_ != PeerState::Finished && state_ != PeerState::Failed;
+    if (ours_alive || restarted_) {
+      ++ignored_;
+      return;
+    }
+    restarted_ = true;
+    last_ = now;
+    return;
+  }
+  if (restarted_) return;
+  state_ = state, step_ = step, detail_ = detail, last_ = now;
+}
+
+PeerWatch::Verdict PeerWatch::verdict(Clock::time_point now) const {
+  if (!seen_)
+    return std::chrono::duration<double>(now - start_).count() > t_.startup_timeout_s ? Verdict::NeverSeen : Verdict::Waiting;
+  if (state_ == PeerState::Finished) return Verdict::Ended;
+  if (state_ == PeerState::Failed) return Verdict::Failed;
+  if (restarted_) return Verdict::Restarted;
+  if (std::chrono::duration<double>(now - last_).count() > t_.silent_timeout_s) return Verdict::Silent;
+  return Verdict::Alive;
+}
+
+std::string PeerWatch::message(Clock::time_point now) const {
+  const auto ago = [&](Clock::time_point t) { return fmt_s(std::chrono::duration<double>(now - t).count()); };
+  const std::string at = " (its last heartbeat: step " + std::to_string(step_) + ", " + ago(last_) + " s ago)";
+  switch (verdict(now)) {
+    case Verdict::Waiting: return "waiting for the " + peer_ + " (" + ago(start_) + " s)";
+    case Verdict::Alive: return peer_ + " alive at step " + std::to_string(step_);
+    case Verdict::Ended: return peer_ + " ended at step " + std::to_string(step_);
+    case Verdict::Failed: return peer_ + " reported an error at step " + std::to_string(step_) + (detail_.empty() ? "" : ": " + detail_);
+    case Verdict::Silent:
+      return peer_ + " lost: no heartbeat for more than sim.peer_timeout_s = " + fmt_s(t_.silent_timeout_s) + " s" + at;
+    case Verdict::Restarted:
+      return peer_ + " restarted (a new instance after the followed one went silent at step " + std::to_string(step_) +
+             "): this run cannot be continued";
+    case Verdict::NeverSeen:
+      return "no " + peer_ + " heartbeat within sim.peer_startup_timeout_s = " + fmt_s(t_.startup_timeout_s) + " s";
+  }
+  return {};
+}
+
+// ------------------------------------------------------------------------------------- TwinCheck
+
+void TwinCheck::heartbeat(std::uint64_t instance, std::uint32_t count, PeerState state, Clock::time_point now) {
+  if (instance == own_) return;
+  others_[instance] = Other{count, state, now};
+}
+
+std::string TwinCheck::must_refuse(std::uint32_t own_count, Clock::time_point now) const {
+  for (const auto& [id, o] : others_) {
+    if (o.state == PeerState::Finished || o.state == PeerState::Failed) continue;
+    if (std::chrono::duration<double>(now - o.seen).count() > liveliness_s_) continue;
+    const bool older = o.count > own_count || (o.count == own_count && id < own_);
+    if (older)
+      return "another plant with this vehicle id is already running here (" + std::to_string(o.count) +
+             " heartbeats against our " + std::to_string(own_count) + "): refusing to fly a twin";
+  }
+  return {};
+}
+
 // -------------------------------------------------------------------------------------- Pacer
 
 Pacer::Pacer(std::int64_t step_ns, double speed_factor, double max_lag_s)

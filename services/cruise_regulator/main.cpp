@@ -20,7 +20,7 @@ int run(edds::ServiceContext& ctx) {
   auto writer = ctx.participant.writer<ecoflight::AirspeedCommandPubSubType>(edds::topic::kAirspeedCommand, edds::QosClass::Command);
   std::mutex mutex;
   bool announced = false;
-  edds::PlantWatch plant(ctx.participant);
+  edds::PlantWatch plant(ctx.participant, ctx.config.cosim.sim);
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
   ctx.participant.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
                                                            [&](const ecoflight::EnergyState& e) {
@@ -57,7 +57,8 @@ int run(edds::ServiceContext& ctx) {
   if (plant.ended())
     spdlog::info("plant {} at step {}; last command {:.4f} m/s at step {}", plant.state_name(), plant.final_step(),
                  core.last().airspeed_cmd_mps, core.last().step);
-  return exit_code::kOk;
+  if (plant.exit_code() != exit_code::kOk) spdlog::error("{}; stopping", plant.message());
+  return plant.exit_code();
 }
 }  // namespace
 

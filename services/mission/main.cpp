@@ -18,6 +18,7 @@
 #include <mutex>
 #include <optional>
 
+#include "ecoflight/dds/plant_watch.hpp"
 #include "ecoflight/dds/service.hpp"
 #include "ecoflight/exit_codes.hpp"
 #include "mission_core.hpp"
@@ -41,7 +42,6 @@ struct Inbox {
   std::deque<std::pair<PlanReply, SampleIdentity>> replies;
   std::optional<std::string> optimizer_lost;  // its heartbeat said ERROR / STOPPED
   bool optimizer_seen = false;
-  std::optional<std::string> plant_ended;
   void push(auto&& f) {
     {
       std::lock_guard l(m);
@@ -126,6 +126,7 @@ int run(edds::ServiceContext& ctx) {
   std::map<std::uint64_t, SampleIdentity> sent;  // request id -> the request sample's identity
 
   Inbox in;
+  edds::PlantWatch plant_watch(P, cfg.cosim.sim);  // a plant that goes silent or restarts (kill -9)
   edds::ReaderScope reader_scope(P);  // readers die before the inbox they fill
   P.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry, [&](const ecoflight::PlantState& s) {
     if (!core.due(s.step()) && lockstep) return;  // not a tick: nothing to answer
@@ -173,11 +174,6 @@ int run(edds::ServiceContext& ctx) {
             in.optimizer_seen = !ended;
             if (ended) in.optimizer_lost = "the trajectory optimizer's heartbeat says " + std::string(st == ecoflight::SERVICE_ERROR ? "ERROR" : "it stopped") +
                                            (s.detail().size() ? ": " + s.detail().to_string() : std::string());
-          });
-        if (service == "plant" && ended)
-          in.push([&] {
-            in.plant_ended = std::string(st == ecoflight::SERVICE_FINISHED ? "FINISHED" : st == ecoflight::SERVICE_ERROR ? "ERROR" : "STOPPED") +
-                             " at step " + std::to_string(s.step()) + (s.detail().size() ? ": " + s.detail().to_string() : std::string());
           });
       },
       16);
@@ -281,16 +277,15 @@ int run(edds::ServiceContext& ctx) {
     std::deque<PlantView> states;
     std::deque<EnergyView> energies;
     std::deque<std::pair<PlanReply, SampleIdentity>> replies;
-    std::optional<std::string> lost, plant_ended;
+    std::optional<std::string> lost;
     {
       std::unique_lock l(in.m);
       in.cv.wait_for(l, std::chrono::milliseconds(50),
-                     [&] { return !in.states.empty() || !in.replies.empty() || !in.energies.empty() || in.optimizer_lost || in.plant_ended; });
+                     [&] { return !in.states.empty() || !in.replies.empty() || !in.energies.empty() || in.optimizer_lost; });
       states.swap(in.states);
       energies.swap(in.energies);
       replies.swap(in.replies);
       lost.swap(in.optimizer_lost);
-      plant_ended.swap(in.plant_ended);
     }
     for (const auto& e : energies) handle(core.on_energy(e));
     for (auto& [rep, rel] : replies) {
@@ -328,12 +323,18 @@ int run(edds::ServiceContext& ctx) {
       spdlog::warn("{}", *lost);
       handle(core.on_optimizer_lost(*lost, wall()));
     }
-    if (plant_ended && !final_step) {
-      spdlog::error("plant ended: {}", *plant_ended);
-      handle(core.on_plant_ended(*plant_ended));
-      return core.exit_code();
+    // The plant followed (PlantWatch: its first instance; a twin's heartbeats are not ours) ended,
+    // failed, went silent or restarted.
+    if (plant_watch.ended()) {
+      const std::string why = plant_watch.message();
+      if (!final_step) {
+        spdlog::error("plant ended: {}", why);
+        handle(core.on_plant_ended(why));
+        return core.exit_code() != exit_code::kOk ? core.exit_code() : exit_code::kPlantLost;
+      }
+      if (plant_watch.exit_code() != exit_code::kOk) spdlog::error("{}", why);
+      return core.exit_code() != exit_code::kOk ? core.exit_code() : plant_watch.exit_code();
     }
-    if (plant_ended && final_step) return core.exit_code();
     if (!final_step && last_tick == 0 && core.phase() == Phase::Preflight && core.report().phases.empty() &&
         wall() > cfg.mission.startup_timeout_s) {
       const std::string why = "no plant state within mission.startup_timeout_s = " + std::to_string(cfg.mission.startup_timeout_s) +

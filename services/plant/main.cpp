@@ -184,15 +184,34 @@ int run(edds::ServiceContext& ctx) {
     ref.controls.assign(r.controls().begin(), r.controls().end());
     loop.locked([&] { in.trajectories.push_back(std::move(ref)); });
   });
-  // The heartbeats of the participants the plant waits for: who is working, who ended.
-  P.reader<ecoflight::ServiceStatusPubSubType>(
+  // The heartbeats of the participants the plant waits for: who is working, who ended. And of
+  // any other plant of this vehicle: the younger of two twins refuses to fly (exit code 15).
+  std::mutex twin_mutex;
+  lockstep::TwinCheck twin(P.instance(), sim.liveliness_timeout_s);
+  std::string refusal;
+  P.reader_with_info<ecoflight::ServiceStatusPubSubType>(
       edds::topic::kStatus, edds::QosClass::Latched,
-      [&](const ecoflight::ServiceStatus& s) {
+      [&](const ecoflight::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo& info) {
         const std::string service = s.service().to_string();
-        if (service == "plant" || !loop.watches(service)) return;
+        if (service == "plant") {
+          std::lock_guard l(twin_mutex);
+          const bool seen_before = twin.twin_seen();
+          twin.heartbeat(edds::writer_instance(info), s.heartbeat_count(), peer_state(s.state()), lockstep::Clock::now());
+          if (!seen_before && twin.twin_seen() && edds::writer_instance(info) != P.instance())
+            spdlog::warn("another plant with vehicle id {} appeared on this domain and prefix (its heartbeat #{}, step {})", vid,
+                         s.heartbeat_count(), s.step());
+          return;
+        }
+        if (!loop.watches(service)) return;
         loop.heartbeat(service, peer_state(s.state()), s.detail().to_string());
       },
       16);
+  auto must_stop = [&] {
+    if (edds::shutdown_requested()) return true;
+    std::lock_guard l(twin_mutex);
+    if (refusal.empty()) refusal = twin.must_refuse(ctx.heartbeat.count(), lockstep::Clock::now());
+    return !refusal.empty();
+  };
 
   const std::uint64_t final_step =
       sim.duration_s > 0 ? static_cast<std::uint64_t>(s_to_ns(sim.duration_s) / core.clock().step_ns()) : 0;
@@ -203,12 +222,22 @@ int run(edds::ServiceContext& ctx) {
 
   lockstep::StepLoop::Result res;
   try {
-    res = loop.run(0, final_step, [] { return edds::shutdown_requested(); });
+    res = loop.run(0, final_step, must_stop);
   } catch (const std::runtime_error& e) {
     const std::string msg = std::string("integration failed: ") + e.what();
     spdlog::error("{}", msg);
     ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, exit_code::kSimulation);
     return exit_code::kSimulation;
+  }
+  {
+    std::lock_guard l(twin_mutex);
+    if (!refusal.empty()) {
+      const std::string msg = "vehicle " + std::to_string(vid) + ": " + refusal + " (domain " + std::to_string(P.settings().domain_id) +
+                              ", prefix '" + P.settings().topic_prefix + "'; give this plant another dds.vehicle_id or ECOFLIGHT_TOPIC_PREFIX)";
+      spdlog::error("{}", msg);
+      ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, exit_code::kDuplicateVehicle);
+      return exit_code::kDuplicateVehicle;
+    }
   }
   const auto& st = loop.stats();
   const auto s = core.sample();

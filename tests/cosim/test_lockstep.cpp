@@ -225,5 +225,72 @@ TEST(StepLoop, RealTimeKeepsTheSpeedFactor) {
   EXPECT_LT(took, 0.6);
 }
 
+TEST(PeerWatch, AFollowerSeesThePlantEndFailGoSilentOrRestartNeverWaitsForever) {
+  const auto t0 = Clock::now();
+  const PeerWatch::Timing t{10.0, 60.0};
+  {  // never heard: waiting until the startup timeout, then lost
+    PeerWatch w("plant", t, t0);
+    EXPECT_EQ(w.verdict(t0 + 59s), PeerWatch::Verdict::Waiting);
+    EXPECT_EQ(w.verdict(t0 + 61s), PeerWatch::Verdict::NeverSeen);
+    EXPECT_TRUE(w.lost(t0 + 61s));
+    EXPECT_NE(w.message(t0 + 61s).find("sim.peer_startup_timeout_s"), std::string::npos);
+  }
+  {  // alive while heard, silent after the timeout (kill -9: no goodbye)
+    PeerWatch w("plant", t, t0);
+    w.heartbeat(7, PeerState::Running, 100, "", t0 + 1s);
+    w.heartbeat(7, PeerState::Busy, 2400, "", t0 + 5s);
+    EXPECT_EQ(w.verdict(t0 + 14s), PeerWatch::Verdict::Alive);
+    EXPECT_FALSE(w.lost(t0 + 14s));
+    EXPECT_EQ(w.verdict(t0 + 16s), PeerWatch::Verdict::Silent);
+    EXPECT_NE(w.message(t0 + 16s).find("step 2400"), std::string::npos);
+  }
+  {  // FINISHED ends normally; ERROR is lost, with its detail
+    PeerWatch a("plant", t, t0), b("plant", t, t0);
+    a.heartbeat(7, PeerState::Finished, 4000, "", t0 + 1s);
+    EXPECT_TRUE(a.ended_normally(t0 + 100s));
+    EXPECT_FALSE(a.lost(t0 + 100s));
+    b.heartbeat(7, PeerState::Failed, 4000, "lockstep timeout", t0 + 1s);
+    EXPECT_TRUE(b.lost(t0 + 2s));
+    EXPECT_NE(b.message(t0 + 2s).find("lockstep timeout"), std::string::npos);
+  }
+  {  // a twin (another instance) while ours is alive: ignored, ours is still followed
+    PeerWatch w("plant", t, t0);
+    w.heartbeat(7, PeerState::Running, 100, "", t0 + 1s);
+    w.heartbeat(9, PeerState::Failed, 0, "twin refused", t0 + 2s);
+    EXPECT_EQ(w.verdict(t0 + 3s), PeerWatch::Verdict::Alive);
+    EXPECT_EQ(w.ignored_heartbeats(), 1u);
+    EXPECT_EQ(w.last_step(), 100u);
+  }
+  {  // another instance after ours went silent: a restart, which ends the follower
+    PeerWatch w("plant", t, t0);
+    w.heartbeat(7, PeerState::Running, 24257, "", t0 + 1s);
+    w.heartbeat(9, PeerState::Running, 0, "", t0 + 12s);
+    EXPECT_EQ(w.verdict(t0 + 12s), PeerWatch::Verdict::Restarted);
+    w.heartbeat(7, PeerState::Running, 24258, "", t0 + 13s);  // too late: stays restarted
+    EXPECT_TRUE(w.lost(t0 + 13s));
+  }
+}
+
+TEST(TwinCheck, TheYoungerOfTwoLivePlantsRefusesTheOlderFlies) {
+  const auto t0 = Clock::now();
+  TwinCheck old_one(1, 5.0), young(2, 5.0);
+  old_one.heartbeat(1, 30, PeerState::Running, t0);  // its own: ignored
+  EXPECT_FALSE(old_one.twin_seen());
+  old_one.heartbeat(2, 1, PeerState::Running, t0);
+  young.heartbeat(1, 30, PeerState::Running, t0);
+  EXPECT_TRUE(old_one.must_refuse(30, t0).empty());
+  EXPECT_TRUE(old_one.twin_seen());
+  EXPECT_NE(young.must_refuse(1, t0).find("already running"), std::string::npos);
+  // Equal counts: the smaller instance id flies.
+  EXPECT_TRUE(old_one.must_refuse(1, t0).empty());
+  EXPECT_FALSE(young.must_refuse(30, t0).empty());
+  // A twin that ended, or whose heartbeat is stale, is no reason to refuse.
+  TwinCheck late(3, 5.0);
+  late.heartbeat(1, 30, PeerState::Running, t0);
+  EXPECT_TRUE(late.must_refuse(1, t0 + 6s).empty());
+  late.heartbeat(1, 31, PeerState::Finished, t0 + 6s);
+  EXPECT_TRUE(late.must_refuse(1, t0 + 6s).empty());
+}
+
 }  // namespace
 }  // namespace ecoflight::lockstep

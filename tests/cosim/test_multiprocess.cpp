@@ -701,13 +701,15 @@ TEST_F(Cosim, MissingParticipant) {
     const auto from = line[0].find("from"), within = line[0].find("within");
     ASSERT_TRUE(from != std::string::npos && within != std::string::npos && from < within) << line[0];
     EXPECT_EQ(line[0].substr(from, within - from).find("energy_monitor"), std::string::npos) << line[0];
-    EXPECT_EQ(rc_mon, 0) << r.proc("energy_monitor").log();
-    EXPECT_NE(r.proc("energy_monitor").log().find("plant error"), std::string::npos) << r.proc("energy_monitor").log();
+    // The monitor follows the plant's ERROR out, and says so with its own code (not 0).
+    EXPECT_EQ(rc_mon, ecoflight::exit_code::kPlantLost) << r.proc("energy_monitor").log();
+    EXPECT_NE(r.proc("energy_monitor").log().find("plant reported an error"), std::string::npos) << r.proc("energy_monitor").log();
     const auto plant_st = r.obs().last_status(1, "plant");
     ASSERT_TRUE(plant_st && plant_st->state == ecoflight::SERVICE_ERROR) << describe(plant_st);
     EXPECT_NE(plant_st->detail.find("cruise_regulator"), std::string::npos) << describe(plant_st);
     const auto mon_st = r.obs().last_status(1, "energy_monitor");
-    EXPECT_TRUE(mon_st && mon_st->state == ecoflight::SERVICE_FINISHED && mon_st->exit_code == 0) << describe(mon_st);
+    EXPECT_TRUE(mon_st && mon_st->state == ecoflight::SERVICE_ERROR && mon_st->exit_code == ecoflight::exit_code::kPlantLost)
+        << describe(mon_st);
     std::cout << "regulator missing: " << line[0] << std::endl;
   }
 }

@@ -191,8 +191,9 @@ TEST(MissionMultiprocess, AnOptimizerKilledDuringCruiseAbortsTheMissionAndStopsT
   const double took = std::chrono::duration<double>(Clock::now() - t_kill).count();
   EXPECT_EQ(mission, exit_code::kMissionAborted) << tail(r.proc("mission").err_log());
   EXPECT_EQ(plant, exit_code::kParticipantFailed) << tail(r.proc("plant").err_log());
-  EXPECT_EQ(r.wait_exit("energy_monitor", 30), 0);
-  EXPECT_EQ(r.wait_exit("cruise_regulator", 30), 0);
+  // The plant ended with an error: its followers say so with their own code, not 0.
+  EXPECT_EQ(r.wait_exit("energy_monitor", 30), exit_code::kPlantLost);
+  EXPECT_EQ(r.wait_exit("cruise_regulator", 30), exit_code::kPlantLost);
   const std::string mlog = r.proc("mission").err_log();
   EXPECT_NE(mlog.find("retrying"), std::string::npos) << tail(mlog);
   EXPECT_NE(mlog.find("no reply from the trajectory optimizer"), std::string::npos) << tail(mlog);

@@ -23,6 +23,8 @@ struct SimConfig {
   double busy_timeout_s = 300.0;            // lockstep: a participant whose heartbeat says it is working may take this long
   double liveliness_timeout_s = 5.0;        // a participant's heartbeat older than this: not working (maybe dead)
   double realtime_max_lag_s = 1.0;          // realtime: behind schedule by more than this, re-anchor instead of bursting
+  double peer_timeout_s = 10.0;             // followers: the plant's heartbeat silent this long -> exit 14
+  double peer_startup_timeout_s = 600.0;    // followers: no plant heartbeat at all within this long -> exit 14
 };
 
 /// `dds`: where the processes meet.

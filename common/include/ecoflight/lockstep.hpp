@@ -175,6 +175,81 @@ struct Stats {
   double steps_per_s() const { return wall_s > 0 ? static_cast<double>(steps) / wall_s : 0.0; }
 };
 
+/// A follower's view of the one peer it follows (the plant), from that peer's heartbeats: alive,
+/// ended, silent, or replaced by another instance. Pure: time is passed in.
+///
+/// The first instance heard is the one followed. Heartbeats of another instance (another writer)
+/// are ignored while the followed one is alive: a second plant with the same vehicle id refuses
+/// to start by itself (PlantTwin). Once the followed one has gone silent, another instance is a
+/// restart, which a follower cannot join half-way (its totals belong to the first run).
+class PeerWatch {
+ public:
+  struct Timing {
+    double silent_timeout_s = 10.0;   // a followed peer silent this long is lost
+    double startup_timeout_s = 600.0; // no heartbeat at all within this long after start: lost
+  };
+  enum class Verdict {
+    Waiting,   // not heard yet, still within startup_timeout_s
+    Alive,     // heard within silent_timeout_s
+    Ended,     // said FINISHED or STOPPED: the run ended normally
+    Failed,    // said ERROR
+    Silent,    // no heartbeat for silent_timeout_s
+    Restarted, // another instance after the followed one went silent
+    NeverSeen, // no heartbeat within startup_timeout_s
+  };
+  PeerWatch(std::string peer, Timing t, Clock::time_point start) : peer_(std::move(peer)), t_(t), start_(start) {}
+
+  /// A heartbeat of `instance` (any id unique per process: the writer's GUID) in `state`.
+  void heartbeat(std::uint64_t instance, PeerState state, std::uint64_t step, const std::string& detail, Clock::time_point now);
+  Verdict verdict(Clock::time_point now) const;
+  /// One line for the log: what happened, with the last step and how long ago.
+  std::string message(Clock::time_point now) const;
+  bool lost(Clock::time_point now) const {
+    const auto v = verdict(now);
+    return v == Verdict::Failed || v == Verdict::Silent || v == Verdict::Restarted || v == Verdict::NeverSeen;
+  }
+  bool ended_normally(Clock::time_point now) const { return verdict(now) == Verdict::Ended; }
+  std::uint64_t last_step() const { return step_; }
+  std::uint64_t ignored_heartbeats() const { return ignored_; }
+
+ private:
+  std::string peer_;
+  Timing t_;
+  Clock::time_point start_;
+  bool seen_ = false;
+  std::uint64_t instance_ = 0;
+  PeerState state_ = PeerState::Unknown;
+  std::uint64_t step_ = 0;
+  std::string detail_;
+  Clock::time_point last_{};
+  bool restarted_ = false;
+  std::uint64_t ignored_ = 0;
+};
+
+/// A plant's check for a twin: another live plant with the same vehicle id on the same domain and
+/// topic prefix. The older one (more heartbeats, then the smaller instance id) keeps flying; the
+/// younger refuses to start (exit code 15) instead of being merged into the other's telemetry.
+class TwinCheck {
+ public:
+  TwinCheck(std::uint64_t own_instance, double liveliness_timeout_s) : own_(own_instance), liveliness_s_(liveliness_timeout_s) {}
+  /// A heartbeat of a plant with our vehicle id; `count` is its heartbeat counter.
+  void heartbeat(std::uint64_t instance, std::uint32_t count, PeerState state, Clock::time_point now);
+  /// Our own heartbeat counter now. Returns the message when we must refuse, empty otherwise.
+  std::string must_refuse(std::uint32_t own_count, Clock::time_point now) const;
+  /// A younger twin was seen (the older one logs it once).
+  bool twin_seen() const { return !others_.empty(); }
+
+ private:
+  struct Other {
+    std::uint32_t count = 0;
+    PeerState state = PeerState::Unknown;
+    Clock::time_point seen{};
+  };
+  std::uint64_t own_;
+  double liveliness_s_;
+  std::map<std::uint64_t, Other> others_;
+};
+
 /// The plant's loop: runs Master on the calling thread; inputs arrive on other threads through
 /// `locked()` (the inbox is the caller's, protected by this loop's mutex) and `notify()`.
 class StepLoop {

@@ -9,6 +9,12 @@
 
 namespace ecoflight::dds {
 
+std::uint64_t instance_id(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the 12 bytes
+  for (auto b : prefix.value) h = (h ^ static_cast<std::uint8_t>(b)) * 1099511628211ULL;
+  return h;
+}
+
 namespace fdds = eprosima::fastdds::dds;
 
 namespace {

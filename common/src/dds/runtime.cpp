@@ -66,6 +66,11 @@ Heartbeat::~Heartbeat() {
   if (thread_.joinable()) thread_.join();
 }
 
+std::uint32_t Heartbeat::count() {
+  std::lock_guard lock(mutex_);
+  return count_;
+}
+
 void Heartbeat::progress(std::uint64_t step, std::int64_t sim_time_ns) {
   std::lock_guard lock(mutex_);
   step_ = step;

@@ -90,6 +90,13 @@ class Writer {
   eprosima::fastdds::dds::DataWriter* w_;
 };
 
+/// A process-unique id of a participant from its GUID prefix (what PeerWatch calls an instance).
+std::uint64_t instance_id(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix);
+/// The instance id of the participant that wrote a sample.
+inline std::uint64_t writer_instance(const eprosima::fastdds::dds::SampleInfo& info) {
+  return instance_id(info.sample_identity.writer_guid().guidPrefix);
+}
+
 /// A typed reader that hands every valid sample of one vehicle to a callback (DDS listener thread).
 template <class T>
 class Reader : public eprosima::fastdds::dds::DataReaderListener {
@@ -125,6 +132,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   const Settings& settings() const { return settings_; }
+  /// This participant's instance id (see instance_id()).
+  std::uint64_t instance() const { return instance_id(participant_->guid().guidPrefix); }
   std::string topic_name(const std::string& suffix) const { return settings_.topic_prefix + suffix; }
 
   /// PubSubType is fastddsgen's `ecoflight::XPubSubType`; its data type is `typename PST::type`.

@@ -1,49 +1,88 @@
-// Followers (monitor, regulator, recorder) end when the plant of their vehicle ends: this watches
-// the plant's ServiceStatus (reliable, transient-local) for FINISHED, ERROR or STOPPED.
+// Followers (monitor, regulator, recorder, mission) end when the plant of their vehicle ends, and
+// never wait forever for a plant that is gone. This watches the plant's ServiceStatus (reliable,
+// transient-local) with lockstep::PeerWatch: FINISHED or STOPPED ends a follower normally (exit 0);
+// ERROR, a heartbeat silent for sim.peer_timeout_s, a restarted plant (another instance after the
+// followed one went silent), or no plant at all within sim.peer_startup_timeout_s end it with
+// exit code 14 (kPlantLost) and one line that says which.
 #pragma once
 
 #include <ecoflightPubSubTypes.h>
 
-#include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <string>
 
+#include "ecoflight/cosim_config.hpp"
 #include "ecoflight/dds/participant.hpp"
+#include "ecoflight/exit_codes.hpp"
+#include "ecoflight/lockstep.hpp"
 
 namespace ecoflight::dds {
 
+inline lockstep::PeerState peer_state_of(int service_state) {
+  switch (service_state) {
+    case ecoflight::SERVICE_RUNNING: return lockstep::PeerState::Running;
+    case ecoflight::SERVICE_WAITING: return lockstep::PeerState::Busy;
+    case ecoflight::SERVICE_FINISHED:
+    case ecoflight::SERVICE_STOPPED: return lockstep::PeerState::Finished;
+    case ecoflight::SERVICE_ERROR: return lockstep::PeerState::Failed;
+    default: return lockstep::PeerState::Unknown;
+  }
+}
+
 class PlantWatch {
  public:
-  explicit PlantWatch(Participant& p) {
-    p.reader<ecoflight::ServiceStatusPubSubType>(
+  explicit PlantWatch(Participant& p, const SimConfig& sim = SimConfig{})
+      : watch_("plant", lockstep::PeerWatch::Timing{sim.peer_timeout_s, sim.peer_startup_timeout_s}, lockstep::Clock::now()) {
+    p.reader_with_info<ecoflight::ServiceStatusPubSubType>(
         topic::kStatus, QosClass::Latched,
-        [this](const ecoflight::ServiceStatus& s) {
+        [this](const ecoflight::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo& info) {
           if (s.service() != "plant") return;
-          const auto st = s.state();
-          if (st == ecoflight::SERVICE_FINISHED || st == ecoflight::SERVICE_ERROR || st == ecoflight::SERVICE_STOPPED) {
-            final_step_ = s.step();
-            state_ = static_cast<int>(st);
-            ended_ = true;
-          }
+          std::lock_guard l(m_);
+          watch_.heartbeat(writer_instance(info), peer_state_of(static_cast<int>(s.state())), s.step(), s.detail().to_string(), lockstep::Clock::now());
+          if (s.state() == ecoflight::SERVICE_STOPPED) stopped_ = true;
         },
         16);
   }
-  bool ended() const { return ended_; }
-  bool finished() const { return ended_ && state_ == ecoflight::SERVICE_FINISHED; }
-  std::uint64_t final_step() const { return final_step_; }
+  /// The run is over for this follower: the plant ended, failed or is lost.
+  bool ended() const {
+    std::lock_guard l(m_);
+    const auto now = lockstep::Clock::now();
+    return watch_.ended_normally(now) || watch_.lost(now);
+  }
+  bool finished() const {
+    std::lock_guard l(m_);
+    return watch_.ended_normally(lockstep::Clock::now());
+  }
+  /// 0 when the plant ended normally, kPlantLost when it failed or is gone.
+  int exit_code() const {
+    std::lock_guard l(m_);
+    return watch_.lost(lockstep::Clock::now()) ? exit_code::kPlantLost : exit_code::kOk;
+  }
+  std::string message() const {
+    std::lock_guard l(m_);
+    return watch_.message(lockstep::Clock::now());
+  }
+  std::uint64_t final_step() const {
+    std::lock_guard l(m_);
+    return watch_.last_step();
+  }
   const char* state_name() const {
-    switch (state_.load()) {
-      case ecoflight::SERVICE_FINISHED: return "finished";
-      case ecoflight::SERVICE_ERROR: return "error";
-      case ecoflight::SERVICE_STOPPED: return "stopped";
+    std::lock_guard l(m_);
+    switch (watch_.verdict(lockstep::Clock::now())) {
+      case lockstep::PeerWatch::Verdict::Ended: return stopped_ ? "stopped" : "finished";
+      case lockstep::PeerWatch::Verdict::Failed: return "error";
+      case lockstep::PeerWatch::Verdict::Silent: return "silent";
+      case lockstep::PeerWatch::Verdict::Restarted: return "restarted";
+      case lockstep::PeerWatch::Verdict::NeverSeen: return "never seen";
       default: return "running";
     }
   }
 
  private:
-  std::atomic<bool> ended_{false};
-  std::atomic<std::uint64_t> final_step_{0};
-  std::atomic<int> state_{0};
+  mutable std::mutex m_;
+  lockstep::PeerWatch watch_;
+  bool stopped_ = false;
 };
 
 }  // namespace ecoflight::dds

@@ -38,6 +38,8 @@ class Heartbeat {
   Heartbeat(const Heartbeat&) = delete;
   Heartbeat& operator=(const Heartbeat&) = delete;
 
+  /// Heartbeats published so far (what a twin of this service compares, see lockstep::TwinCheck).
+  std::uint32_t count();
   /// Progress, published with the next heartbeat.
   void progress(std::uint64_t step, std::int64_t sim_time_ns);
   /// State change, published now.
