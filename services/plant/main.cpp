@@ -142,8 +142,11 @@ int run(edds::ServiceContext& ctx) {
         loop.add_participant(name, core.clock().steps_per(1.0 / cfg.cosim.cruise_regulator.rate_hz, "cruise_regulator.rate_hz"));
       else if (name == "mission")
         loop.add_participant(name, core.clock().steps_per(1.0 / cfg.mission.rate_hz, "mission.rate_hz"));
+      else if (name == "recorder")  // a complete recording: step k+1 only after the recorder wrote step k
+        loop.add_participant(name, 1);
       else
-        throw ConfigError("sim.lockstep_wait_for", "unknown participant '" + name + "' (known: energy_monitor, cruise_regulator, mission)");
+        throw ConfigError("sim.lockstep_wait_for",
+                          "unknown participant '" + name + "' (known: energy_monitor, cruise_regulator, mission, recorder)");
     }
   }
 
@@ -153,6 +156,10 @@ int run(edds::ServiceContext& ctx) {
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
   P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
                                              [&](const ecoflight::EnergyState& e) { loop.report("energy_monitor", e.step()); });
+  // The recorder acknowledges the last step it wrote completely (it answers re-sends too).
+  if (loop.watches("recorder"))
+    P.reader<ecoflight::ServiceStatusPubSubType>(edds::topic::kRecorderProgress, edds::QosClass::Telemetry,
+                                                 [&](const ecoflight::ServiceStatus& s) { loop.report("recorder", s.step()); });
   P.reader<ecoflight::AirspeedCommandPubSubType>(edds::topic::kAirspeedCommand, edds::QosClass::Command, [&](const ecoflight::AirspeedCommand& c) {
     loop.locked([&] { in.airspeed = std::make_pair(c.airspeed_mps(), c.sim_time_ns()); });
     loop.report("cruise_regulator", c.step());

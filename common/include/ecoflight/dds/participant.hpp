@@ -57,6 +57,8 @@ inline constexpr const char* kStatus = "ecoflight/status";
 inline constexpr const char* kTrajectoryRequest = "ecoflight/trajectory/request";
 inline constexpr const char* kTrajectoryReply = "ecoflight/trajectory/reply";
 inline constexpr const char* kMissionState = "ecoflight/mission/state";
+/// ServiceStatus of the recorder: `step` = the last step it wrote completely (lockstep ack).
+inline constexpr const char* kRecorderProgress = "ecoflight/recorder/progress";
 }  // namespace topic
 
 /// The three QoS classes of docs/topics.md.
