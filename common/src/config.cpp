@@ -76,12 +76,30 @@ bool is_prefix_of_some_key(const std::string& prefix) {
   return it != m.end() && it->first.compare(0, prefix.size() + 1, prefix + ".") == 0;
 }
 
+/// 1-based line of a node in the YAML text, 0 when yaml-cpp does not know it.
+int line_of(const YAML::Node& n) { return n.Mark().line + 1; }
+
+/// yaml-cpp 0.7 keeps every pair of a mapping, a repeated key included (then the last one won):
+/// a repeated key is an error naming its path and both lines.
+void reject_duplicate_keys(const YAML::Node& map, const std::string& path) {
+  std::map<std::string, int> first_line;
+  for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) throw ConfigError(path, "a key must be a plain name (line " + std::to_string(line_of(kv.first)) + ")");
+    const std::string name = kv.first.Scalar();
+    const auto [it, fresh] = first_line.emplace(name, line_of(kv.first));
+    if (!fresh)
+      throw ConfigError(path.empty() ? name : path + "." + name, "duplicate key (line " + std::to_string(line_of(kv.first)) +
+                                                                    ", first at line " + std::to_string(it->second) + ")");
+  }
+}
+
 void read_node(Config& c, const YAML::Node& node, const std::string& path, std::vector<std::string>& seen) {
   if (node.IsMap()) {
     if (!path.empty() && index().count(path)) throw ConfigError(path, "expected a value, got a mapping");
     if (!path.empty() && !is_prefix_of_some_key(path)) throw ConfigError(path, "unknown key" + suggestion(path));
+    reject_duplicate_keys(node, path);
     for (const auto& kv : node) {
-      const std::string name = kv.first.as<std::string>();
+      const std::string name = kv.first.Scalar();
       read_node(c, kv.second, path.empty() ? name : path + "." + name, seen);
     }
     return;
@@ -131,8 +149,39 @@ Config load_config_file(const std::string& path) {
   return load_config_string(buffer.str(), path);
 }
 
+namespace {
+
+/// A count of simulation steps derived from `seconds` must stay within kMaxSteps; `what` names the
+/// value in the message ("value 1e+08 s", "its period ...").
+void check_steps(const std::string& key, double seconds, long step_ns, const std::string& what) {
+  const double steps = seconds * 1e9 / static_cast<double>(step_ns);
+  if (steps > kMaxSteps)
+    throw ConfigError(key, what + " is " + format_double(steps) + " steps of sim.step_ns = " + std::to_string(step_ns) +
+                               " ns; at most 1000000000 steps (sim time is integer nanoseconds)");
+}
+
+void check_rate(const std::string& key, double rate_hz, long step_ns) {
+  check_steps(key, 1.0 / rate_hz, step_ns, "its period " + format_double(1.0 / rate_hz) + " s");
+}
+
+/// Limits that involve more than one key (each key's own range is checked first).
+void check_derived(const Config& c) {
+  const auto& sim = c.cosim.sim;
+  check_steps("sim.duration_s", sim.duration_s, sim.step_ns, "value " + format_double(sim.duration_s) + " s");
+  check_rate("plant.controller_rate_hz", c.cosim.plant.controller_rate_hz, sim.step_ns);
+  check_rate("cruise_regulator.rate_hz", c.cosim.cruise_regulator.rate_hz, sim.step_ns);
+  check_rate("mission.rate_hz", c.mission.rate_hz, sim.step_ns);
+  const double lead_sim_s = c.mission.realtime_plan_lead_s * sim.speed_factor;
+  if (lead_sim_s > kMaxSeconds)
+    throw ConfigError("mission.realtime_plan_lead_s", "value x sim.speed_factor = " + format_double(lead_sim_s) +
+                                                          " s of sim time; at most " + format_double(kMaxSeconds) + " s");
+}
+
+}  // namespace
+
 void validate(const Config& config) {
   for (const auto& f : all_fields()) f.check(config);
+  check_derived(config);
 }
 
 std::string dump_config(const Config& config) {

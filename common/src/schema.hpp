@@ -44,6 +44,13 @@ struct Range {
   }
 };
 
+/// Upper bound of every key in seconds without a tighter one (about 31.7 years): the services turn
+/// times into integer nanoseconds (std::int64_t, at most 9.2e18), so 1e300 s must not get through.
+inline constexpr double kMaxSeconds = 1e9;
+/// At most this many simulation steps in any derived count (sim.duration_s / sim.step_ns, a rate's
+/// period / sim.step_ns): k * step_ns then stays below 1e18 ns for every allowed step.
+inline constexpr double kMaxSteps = 1e9;
+
 inline constexpr Range positive{0.0, kInf, true, false};
 inline constexpr Range non_negative{0.0, kInf, false, false};
 inline constexpr Range fraction{0.0, 1.0, true, false};  // (0, 1]
@@ -73,6 +80,7 @@ class SchemaBuilder {
  public:
   template <class Accessor>
   void number(std::string key, Accessor acc, Range range, std::string unit, std::string description) {
+    if (unit == "s" && range.hi > kMaxSeconds) range.hi = kMaxSeconds, range.open_hi = false;
     Field f;
     f.info = KeyInfo{key, std::move(unit), std::move(description), format_double(acc(defaults_)), range.text(), false};
     f.check = [key, acc, range](const Config& c) {

@@ -101,6 +101,62 @@ TEST(Config, ShippedDefaultFileEqualsBuiltInDefaults) {
   EXPECT_EQ(dump_config(shipped), dump_config(default_config()));
 }
 
+// Issue 9: a value that passed its own range but overflowed what is derived from it.
+std::string key_of(const std::string& yaml) {
+  try {
+    load_config_string("version: 1\n" + yaml, "test.yaml");
+  } catch (const ConfigError& e) {
+    return e.key();
+  }
+  return "<no error>";
+}
+
+TEST(Config, HugeDurationIsRejectedNamingTheKeyAndTheStepLimit) {
+  // 1e8 s at the default 10 ms step would be 1e10 steps: past the 1e9-step limit.
+  EXPECT_EQ(key_of("sim: {duration_s: 1e8}"), "sim.duration_s");
+  EXPECT_NE(error_of("version: 1\nsim: {duration_s: 1e8}\n").find("1000000000 steps"), std::string::npos)
+      << error_of("version: 1\nsim: {duration_s: 1e8}\n");
+  // The same duration is fine with a step 100x longer (1e8 steps), and 1e7 s at 10 ms is the limit itself.
+  EXPECT_EQ(key_of("sim: {duration_s: 1e8, step_ns: 1000000000}"), "<no error>");
+  EXPECT_EQ(key_of("sim: {duration_s: 1e7}"), "<no error>");
+  EXPECT_EQ(key_of("sim: {duration_s: 1.00001e7}"), "sim.duration_s");
+}
+
+TEST(Config, RatesWhosePeriodOverflowsAreRejected) {
+  EXPECT_EQ(key_of("plant: {controller_rate_hz: 1e-12}"), "plant.controller_rate_hz");
+  EXPECT_EQ(key_of("cruise_regulator: {rate_hz: 1e-12}"), "cruise_regulator.rate_hz");
+  EXPECT_EQ(key_of("mission: {rate_hz: 1e-12}"), "mission.rate_hz");
+}
+
+TEST(Config, TimesInSecondsAreBounded) {
+  // Converted to integer nanoseconds (std::int64_t) by the services: 1e300 s would overflow.
+  EXPECT_EQ(key_of("plant: {command_timeout_s: 1e300}"), "plant.command_timeout_s");
+  EXPECT_EQ(key_of("cruise_regulator: {trigger_time_s: 1e12}"), "cruise_regulator.trigger_time_s");
+  EXPECT_EQ(key_of("mission: {post_landing_s: 1e12}"), "mission.post_landing_s");
+  EXPECT_EQ(key_of("sim: {lockstep_timeout_s: 1e300}"), "sim.lockstep_timeout_s");
+  EXPECT_EQ(key_of("mission: {post_landing_s: 1e9}"), "<no error>");  // the limit itself
+}
+
+TEST(Config, DuplicateKeyIsRejectedNamingKeyPathAndLines) {
+  const std::string yaml = "version: 1\nsim:\n  duration_s: 10\n  step_ns: 1000000\n  duration_s: 20\n";
+  try {
+    load_config_string(yaml, "dup.yaml");
+    FAIL() << "duplicate key accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "sim.duration_s");
+    const std::string what = e.what();
+    EXPECT_NE(what.find("duplicate key"), std::string::npos) << what;
+    EXPECT_NE(what.find("line 5"), std::string::npos) << what;
+    EXPECT_NE(what.find("line 3"), std::string::npos) << what;
+  }
+  // A repeated section and a flow mapping too.
+  EXPECT_EQ(key_of("sim: {duration_s: 1}\nsim: {duration_s: 2}"), "sim");
+  EXPECT_EQ(key_of("dds: {domain_id: 1, domain_id: 2}"), "dds.domain_id");
+  EXPECT_EQ(key_of("version: 1"), "version");
+  // The same name under different parents is not a duplicate.
+  EXPECT_EQ(key_of("plant: {ground_contact: true}\noptimizer: {ground_contact: true}"), "<no error>");
+}
+
 TEST(Config, EveryKeyIsDocumented) {
   for (const KeyInfo& k : describe_schema()) {
     EXPECT_FALSE(k.unit.empty()) << k.key;
