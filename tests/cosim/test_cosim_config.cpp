@@ -78,6 +78,40 @@ TEST(DdsSettings, EnvironmentOverridesConfig) {
   EXPECT_EQ(plain.topic_prefix, "cfg/");
 }
 
+// Issue 9: an ECOFLIGHT_* override that is set must be valid, empty included; the error names it.
+TEST(DdsSettings, EmptyOrMalformedEnvironmentValuesAreErrorsNamingTheVariable) {
+  const DdsConfig d;
+  const auto error_for = [&](const char* name, const char* value) -> std::string {
+    ::setenv(name, value, 1);
+    std::string what = "<no error>";
+    try {
+      dds::resolve_settings(d);
+    } catch (const dds::DdsError& e) {
+      what = e.what();
+    }
+    ::unsetenv(name);
+    return what;
+  };
+  for (const char* value : {"", "-1", "233", "1e3", " 7", "7 ", "+7", "0x10", "99999999999999999999"}) {
+    const std::string what = error_for("ECOFLIGHT_DOMAIN_ID", value);
+    EXPECT_NE(what.find("ECOFLIGHT_DOMAIN_ID"), std::string::npos) << "'" << value << "': " << what;
+  }
+  EXPECT_NE(error_for("ECOFLIGHT_DOMAIN_ID", "").find("empty"), std::string::npos);
+  for (const char* value : {"", "-1", "4294967296", "one"}) {
+    const std::string what = error_for("ECOFLIGHT_VEHICLE_ID", value);
+    EXPECT_NE(what.find("ECOFLIGHT_VEHICLE_ID"), std::string::npos) << "'" << value << "': " << what;
+  }
+  EXPECT_EQ(error_for("ECOFLIGHT_DOMAIN_ID", "232"), "<no error>");
+  EXPECT_EQ(error_for("ECOFLIGHT_VEHICLE_ID", "0"), "<no error>");
+  // An empty prefix is a valid prefix (none): it overrides dds.topic_prefix.
+  EXPECT_EQ(error_for("ECOFLIGHT_TOPIC_PREFIX", ""), "<no error>");
+  for (const char* value : {"", "loud", "INFO"}) {
+    const std::string what = error_for("ECOFLIGHT_LOG_LEVEL", value);
+    EXPECT_NE(what.find("ECOFLIGHT_LOG_LEVEL"), std::string::npos) << "'" << value << "': " << what;
+  }
+  EXPECT_EQ(error_for("ECOFLIGHT_LOG_LEVEL", "debug"), "<no error>");
+}
+
 TEST(DdsQos, ClassesFollowTheTopicMap) {
   namespace f = eprosima::fastdds::dds;
   const f::DataWriterQos base;

@@ -3,6 +3,8 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cstdlib>
 #include <limits>
@@ -13,10 +15,15 @@ namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
+/// An override that is set is used, so it must be valid: set but empty is an error too (it used to
+/// mean "not set", e.g. domain 0 where the config said otherwise).
 template <class Int>
 std::optional<Int> env_integer(const char* name, Int lo, Int hi) {
   const char* text = std::getenv(name);
-  if (!text || !*text) return std::nullopt;
+  if (!text) return std::nullopt;
+  if (!*text)
+    throw DdsError(std::string("environment variable ") + name + " is set but empty (unset it to use the config's value; an integer in [" +
+                   std::to_string(lo) + ", " + std::to_string(hi) + "])");
   long long v = 0;
   const char* end = text + std::char_traits<char>::length(text);
   const auto res = std::from_chars(text, end, v);
@@ -65,7 +72,16 @@ Settings resolve_settings(const DdsConfig& dds) {
   if (auto v = env_integer<int>("ECOFLIGHT_DOMAIN_ID", 0, 232)) s.domain_id = *v;
   if (auto v = env_integer<long long>("ECOFLIGHT_VEHICLE_ID", 0, std::numeric_limits<std::uint32_t>::max()))
     s.vehicle_id = static_cast<std::uint32_t>(*v);
-  if (const char* p = std::getenv("ECOFLIGHT_TOPIC_PREFIX")) s.topic_prefix = p;
+  if (const char* p = std::getenv("ECOFLIGHT_TOPIC_PREFIX")) s.topic_prefix = p;  // empty: no prefix
+  s.log_level = dds.log_level;
+  if (const char* l = std::getenv("ECOFLIGHT_LOG_LEVEL")) {
+    const std::string level = l;
+    // The levels of the dds.log_level key (its schema checks the config's value).
+    static constexpr std::array<const char*, 6> kLevels{"trace", "debug", "info", "warn", "error", "off"};
+    if (std::find(kLevels.begin(), kLevels.end(), level) == kLevels.end())
+      throw DdsError("environment variable ECOFLIGHT_LOG_LEVEL='" + level + "' is not one of trace, debug, info, warn, error, off");
+    s.log_level = level;
+  }
   return s;
 }
 

@@ -22,13 +22,11 @@ void setup_logging(const std::string& service, const std::string& level) {
   auto logger = spdlog::stderr_color_mt(service);
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%-5l%$ [%n] %v");
-  std::string lvl = level;
-  if (const char* env = std::getenv("ECOFLIGHT_LOG_LEVEL"); env && *env) lvl = env;
-  const auto parsed = spdlog::level::from_str(lvl);
+  const auto parsed = spdlog::level::from_str(level);
   spdlog::set_level(parsed);
-  if (parsed == spdlog::level::off && lvl != "off") {
+  if (parsed == spdlog::level::off && level != "off") {  // not reached: config and env are checked before
     spdlog::set_level(spdlog::level::info);
-    spdlog::warn("unknown log level '{}', using info", lvl);
+    spdlog::warn("unknown log level '{}', using info", level);
   }
   spdlog::flush_on(spdlog::level::warn);
 }

@@ -30,14 +30,17 @@ int run_service(const std::string& service, const std::string& description, int 
     std::cerr << "ecoflight-" << service << ": " << e.what() << "\n";
     return exit_code::kConfig;
   }
-  setup_logging(service, config.cosim.dds.log_level);
-  install_signal_handlers();
-
   Settings settings;
+  std::string settings_error;
   try {
     settings = resolve_settings(config.cosim.dds);
   } catch (const DdsError& e) {  // a malformed ECOFLIGHT_* environment override is a config error
-    spdlog::error("config: {}", e.what());
+    settings_error = e.what();
+  }
+  setup_logging(service, settings_error.empty() ? settings.log_level : config.cosim.dds.log_level);
+  install_signal_handlers();
+  if (!settings_error.empty()) {
+    spdlog::error("config: {}", settings_error);
     return exit_code::kConfig;
   }
   try {

@@ -34,16 +34,20 @@ class DdsError : public std::runtime_error {
 };
 
 /// Where this process meets its peers. From config, then the environment overrides
-/// ECOFLIGHT_DOMAIN_ID, ECOFLIGHT_VEHICLE_ID, ECOFLIGHT_TOPIC_PREFIX (FASTRTPS_DEFAULT_PROFILES_FILE
-/// is read by Fast DDS itself and sets the participant defaults, e.g. transports and discovery).
+/// ECOFLIGHT_DOMAIN_ID, ECOFLIGHT_VEHICLE_ID, ECOFLIGHT_TOPIC_PREFIX, ECOFLIGHT_LOG_LEVEL
+/// (FASTRTPS_DEFAULT_PROFILES_FILE is read by Fast DDS itself and sets the participant defaults,
+/// e.g. transports and discovery).
 struct Settings {
   int domain_id = 0;
   std::uint32_t vehicle_id = 1;
   std::string topic_prefix;
   int max_vehicles = 32;
+  std::string log_level = "info";
 };
 
-/// Applies the environment overrides to `dds`; a malformed variable is a DdsError naming it.
+/// Applies the environment overrides to `dds`. A variable that is set must be valid: empty (except
+/// ECOFLIGHT_TOPIC_PREFIX, where empty means no prefix), non-numeric or out of range is a DdsError
+/// naming it (the services exit with exit_code::kConfig).
 Settings resolve_settings(const DdsConfig& dds);
 
 /// Topic names (without the prefix); docs/topics.md is the map.

@@ -17,7 +17,8 @@ class ServiceStatus;
 
 namespace ecoflight::dds {
 
-/// spdlog default logger named `service`, level from config (env ECOFLIGHT_LOG_LEVEL overrides).
+/// spdlog default logger named `service` at `level` (Settings::log_level: the config's, or env
+/// ECOFLIGHT_LOG_LEVEL's, both checked by resolve_settings).
 void setup_logging(const std::string& service, const std::string& level);
 
 /// SIGINT/SIGTERM set a flag (async-signal-safe); waiters poll shutdown_requested().
