@@ -15,12 +15,17 @@ target_include_directories(ecoflight_optimizer_tests PRIVATE ${PROJECT_SOURCE_DI
 target_compile_definitions(ecoflight_optimizer_tests PRIVATE ECOFLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            ECOFLIGHT_PLAN_EXE="$<TARGET_FILE:ecoflight-plan>")
 add_dependencies(ecoflight_optimizer_tests ecoflight-plan)
+if(TARGET ecoflight-plan-client)  # its flag checks exit before any DDS traffic
+  target_compile_definitions(ecoflight_optimizer_tests PRIVATE ECOFLIGHT_PLAN_CLIENT_EXE="$<TARGET_FILE:ecoflight-plan-client>")
+  add_dependencies(ecoflight_optimizer_tests ecoflight-plan-client)
+endif()
 gtest_discover_tests(ecoflight_optimizer_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 LABELS optimizer)
 
 # The on-demand service (issue 4, "The service"): core and queue unit tests, then the real
 # ecoflight-trajectory-optimizer and ecoflight-plan-client over DDS.
 add_executable(ecoflight_trajopt_service_tests test_trajectory_service.cpp)
 target_link_libraries(ecoflight_trajopt_service_tests PRIVATE ecoflight_trajopt_service GTest::gtest_main ecoflight_warnings)
+target_include_directories(ecoflight_trajopt_service_tests PRIVATE ${PROJECT_SOURCE_DIR}/services/trajectory_optimizer/src)  # client_exit.hpp
 gtest_discover_tests(ecoflight_trajopt_service_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS optimizer)
 
 if(TARGET ecoflight-trajectory-optimizer)

@@ -14,8 +14,8 @@ struct CliRun {
   std::string out;
 };
 
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(ECOFLIGHT_PLAN_EXE) + " " + args + " 2>&1";
+CliRun run_exe(const std::string& exe, const std::string& args) {
+  const std::string cmd = exe + " " + args + " 2>&1";
   CliRun r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -25,6 +25,8 @@ CliRun run(const std::string& args) {
   r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
+
+CliRun run(const std::string& args) { return run_exe(ECOFLIGHT_PLAN_EXE, args); }
 
 TEST(PlanCli, CustomHopPrintsProgressSummaryAndWritesCsv) {
   const auto csv = (std::filesystem::temp_directory_path() / "ecoflight_plan_cli_test.csv").string();
@@ -67,5 +69,40 @@ TEST(PlanCli, InfeasibleTakeoffExitsWithFailureAndStatus) {
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("status: Infeasible_Problem_Detected"), std::string::npos) << r.out;
 }
+
+// Issue 9: a flag value outside its meaning is a usage error naming the flag, not a silent default.
+void expect_usage_error(const std::string& exe, const std::string& args, const std::string& flag) {
+  const CliRun r = run_exe(exe, args);
+  EXPECT_EQ(r.exit_code, 2) << args << ": " << r.out;
+  EXPECT_NE(r.out.find(flag), std::string::npos) << args << ": " << r.out;
+}
+
+TEST(PlanCli, OutOfMeaningFlagValuesAreUsageErrorsNamingTheFlag) {
+  // max_iter=0: before issue 9 these were solved (with a default in place of the value).
+  const std::string exe = std::string(ECOFLIGHT_PLAN_EXE) + " --ipopt max_iter=0";
+  expect_usage_error(exe, "landing -q -N 0", "--nodes");
+  expect_usage_error(exe, "landing -q -N -5", "--nodes");
+  expect_usage_error(exe, "landing -q -N 2", "--nodes");
+  expect_usage_error(exe, "landing -q --mass -1", "--mass");
+  expect_usage_error(exe, "landing -q --mass nan", "--mass");
+  expect_usage_error(exe, "landing -q --tf 0", "--tf");
+  expect_usage_error(exe, "takeoff -q --takeoff-motor-speed -1", "--takeoff-motor-speed");
+  expect_usage_error(exe, "landing -q --print-level -3", "--print-level");
+  expect_usage_error(exe, "landing -q --resolve-from -1", "--resolve-from");
+}
+
+#ifdef ECOFLIGHT_PLAN_CLIENT_EXE
+TEST(PlanClientCli, OutOfMeaningFlagValuesAreUsageErrorsNamingTheFlag) {
+  // --timeout 1: before issue 9 these went on to look for a service (and timed out with 20).
+  const std::string exe = ECOFLIGHT_PLAN_CLIENT_EXE;
+  expect_usage_error(exe, "landing --timeout 1 -N 0", "--nodes");
+  expect_usage_error(exe, "landing --timeout 1 -N -5", "--nodes");
+  expect_usage_error(exe, "landing --timeout 1 --mass -1", "--mass");
+  expect_usage_error(exe, "landing --timeout 1 --incentive-k -1", "--incentive-k");
+  expect_usage_error(exe, "landing --timeout 1 --incentive-k inf", "--incentive-k");
+  expect_usage_error(exe, "landing --timeout 1 --request-id 0", "--request-id");
+  expect_usage_error(exe, "landing --timeout 0", "--timeout");
+}
+#endif
 
 }  // namespace

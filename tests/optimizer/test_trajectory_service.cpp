@@ -11,6 +11,8 @@
 #include <thread>
 #include <vector>
 
+#include "client_exit.hpp"
+#include "ecoflight/exit_codes.hpp"
 #include "ecoflight/trajopt/trajectory_service.hpp"
 
 namespace {
@@ -273,7 +275,7 @@ TEST(RequestQueue, RefusesBeyondCapacityAndAnswersWaitingRequestsOnStop) {
   EXPECT_FALSE(q->submit(hop(3)));  // queue full: answered at once
   ASSERT_TRUE(rec.wait(1, 1));
   EXPECT_EQ(rec.replies[0].request_id, 3u);
-  EXPECT_EQ(rec.replies[0].status, ReplyStatus::Error);
+  EXPECT_EQ(rec.replies[0].status, ReplyStatus::Busy);  // the service's state, not the request's fault (issue 9)
   EXPECT_NE(rec.replies[0].reason.find("queue full"), std::string::npos) << rec.replies[0].reason;
 
   std::thread stopper([&] { q->stop(); });
@@ -284,6 +286,7 @@ TEST(RequestQueue, RefusesBeyondCapacityAndAnswersWaitingRequestsOnStop) {
     EXPECT_FALSE(q->submit(hop(id)));
     std::lock_guard l(rec.m);
     stopping = rec.replies.back().reason == "service stopping";
+    EXPECT_EQ(rec.replies.back().status, ReplyStatus::Busy) << rec.replies.back().reason;
     if (!stopping) std::this_thread::yield();
   }
   ASSERT_TRUE(stopping);
@@ -301,7 +304,7 @@ TEST(RequestQueue, RefusesBeyondCapacityAndAnswersWaitingRequestsOnStop) {
   EXPECT_EQ(r1.request_id, 1u);
   EXPECT_EQ(r1.status, ReplyStatus::Ok) << r1.reason;
   EXPECT_EQ(r2.request_id, 2u);
-  EXPECT_EQ(r2.status, ReplyStatus::Error);
+  EXPECT_EQ(r2.status, ReplyStatus::Busy);
   EXPECT_EQ(r2.reason, "service stopping");
 }
 
@@ -315,6 +318,19 @@ TEST(TrajectoryService, ParseStateList) {
   EXPECT_NE(err.find("got 3"), std::string::npos);
   EXPECT_FALSE(parse_state_list("1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,abc", x, err));
   EXPECT_NE(err.find("abc"), std::string::npos);
+}
+
+// Issue 9: ecoflight-plan-client's exit code says whose fault a refusal is. The request's (21) and
+// the service's state (23, retry later) differ; a solve without success is 22.
+TEST(PlanClient, ExitCodeOfEachReplyStatus) {
+  EXPECT_EQ(client_exit_code(ReplyStatus::Ok), exit_code::kOk);
+  EXPECT_EQ(client_exit_code(ReplyStatus::InvalidRequest), exit_code::kTrajectoryInvalid);
+  EXPECT_EQ(client_exit_code(ReplyStatus::Busy), exit_code::kTrajectoryBusy);
+  EXPECT_EQ(client_exit_code(ReplyStatus::MaxIterations), exit_code::kTrajectoryFailed);
+  EXPECT_EQ(client_exit_code(ReplyStatus::Infeasible), exit_code::kTrajectoryFailed);
+  EXPECT_EQ(client_exit_code(ReplyStatus::Error), exit_code::kTrajectoryFailed);
+  EXPECT_EQ(client_exit_code(static_cast<ReplyStatus>(99)), exit_code::kTrajectoryFailed);  // a newer service's status
+  EXPECT_STREQ(to_string(ReplyStatus::Busy), "BUSY");
 }
 
 }  // namespace

@@ -10,10 +10,12 @@
 #include <condition_variable>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <thread>
 
+#include "client_exit.hpp"
 #include "dds_convert.hpp"
 #include "problem_flags.hpp"
 #include "ecoflight/config.hpp"
@@ -54,10 +56,12 @@ int main(int argc, char** argv) {
   bool quiet = false;
   add_problem_flags(app, flags);
   app.add_option("-c,--config", config_file, "ecoflight YAML config file (dds.* for the domain, optimizer.nodes, vehicle)");
-  app.add_option("--incentive-k", incentive_k, "Incentive decay rate k [1/m^2] (0 = the service's config)");
+  app.add_option("--incentive-k", incentive_k, "Incentive decay rate k [1/m^2] (0 = the service's config)")
+      ->check(finite_at_least(0.0, false));
   app.add_option("-o,--output", out_csv, "Write the trajectory CSV here");
-  app.add_option("--timeout", timeout_s, "Seconds to wait for the service and its reply")->check(CLI::PositiveNumber);
-  app.add_option("--request-id", request_id, "Request id (default: from the clock and pid)");
+  app.add_option("--timeout", timeout_s, "Seconds to wait for the service and its reply")->check(finite_at_least(0.0, true));
+  app.add_option("--request-id", request_id, "Request id, at least 1 (default: from the clock and pid)")
+      ->check(CLI::Range(std::uint64_t{1}, std::numeric_limits<std::uint64_t>::max()));
   app.add_flag("-q,--quiet", quiet, "Print only the summary");
   try {
     app.parse(argc, argv);
@@ -155,11 +159,11 @@ int main(int argc, char** argv) {
       write_csv(out_csv, to_solution(r), MotorPowerModel::from(Vehicle::from(c.params)));
       std::printf("wrote %s\n", out_csv.c_str());
     }
-    switch (r.status) {
-      case ReplyStatus::Ok: return exit_code::kOk;
-      case ReplyStatus::InvalidRequest: return fail(exit_code::kTrajectoryInvalid, "request rejected: " + r.reason);
-      default: return fail(exit_code::kTrajectoryFailed, std::string(to_string(r.status)) + ": " + r.reason);
-    }
+    const int code = client_exit_code(r.status);
+    if (code == exit_code::kOk) return code;
+    if (code == exit_code::kTrajectoryInvalid) return fail(code, "request rejected: " + r.reason);
+    if (code == exit_code::kTrajectoryBusy) return fail(code, "service busy, retry later: " + r.reason);
+    return fail(code, std::string(to_string(r.status)) + ": " + r.reason);
   } catch (const edds::DdsError& e) {
     return fail(exit_code::kDds, e.what());
   } catch (const std::exception& e) {

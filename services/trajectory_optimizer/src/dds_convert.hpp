@@ -74,6 +74,9 @@ inline ecoflight::TrajectoryRequest to_msg(const Problem& p, std::uint32_t vehic
   return m;
 }
 
+static_assert(static_cast<int>(ecoflight::TRAJECTORY_BUSY) == static_cast<int>(ReplyStatus::Busy),
+              "ReplyStatus mirrors the IDL's TrajectoryStatus");
+
 inline ecoflight::TrajectoryReply to_msg(const ServiceReply& r) {
   ecoflight::TrajectoryReply m;
   m.vehicle_id(r.vehicle_id);

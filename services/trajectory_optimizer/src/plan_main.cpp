@@ -35,13 +35,14 @@ int main(int argc, char** argv) {
   app.add_option("--initial-guess", guess, "hover or linear (default: optimizer.initial_guess)")
       ->check(CLI::IsMember({"hover", "linear"}));
   app.add_option("--ipopt", ipopt_opts, "Extra Ipopt options 'name=value;name=value' (appended to the config's)");
-  app.add_option("--print-level", print_level, "Ipopt print_level (default: optimizer.ipopt.print_level)");
+  app.add_option("--print-level", print_level, "Ipopt print_level (default: optimizer.ipopt.print_level)")->check(CLI::Range(0, 12));
   app.add_option("-o,--output", out_csv, "Write the trajectory CSV here (after a failed solve: Ipopt's last iterate)");
   app.add_option("--warm-start", warm_csv, "Warm start from a trajectory CSV written by this tool");
   app.add_option("--warm-offset", warm_offset, "Time of the warm-start CSV that becomes t = 0 [s]");
   app.add_option("--resolve-from", resolve_from,
                  "After solving, re-solve from the state this many seconds along the solution (to the same xf, "
-                 "remaining horizon), warm-started from it with its multipliers, and report both");
+                 "remaining horizon), warm-started from it with its multipliers, and report both")
+      ->check(finite_at_least(0.0, true));
   app.add_flag("-q,--quiet", quiet, "No per-iteration progress");
   app.add_flag("--timing", timing, "Print Ipopt's timing statistics");
   app.add_flag("--check", check, "Integrate the controls through CVODE and report the differences");

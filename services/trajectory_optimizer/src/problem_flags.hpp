@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <string>
 
 #include "ecoflight/trajopt/trajectory_optimizer.hpp"
@@ -21,21 +22,38 @@ struct ProblemFlags {
   std::string x0, xf;                       // custom: 16 comma-separated values each
 };
 
+/// A CLI11 check for a number flag: finite and >= lo (> lo when `strict`). A value outside is a
+/// usage error naming the flag (CLI11 prefixes its name), never replaced by a default.
+inline CLI::Validator finite_at_least(double lo, bool strict) {
+  const std::string bound = (strict ? "> " : ">= ") + CLI::detail::to_string(lo);
+  return CLI::Validator(
+      [lo, strict, bound](std::string& text) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || (strict ? !(v > lo) : !(v >= lo)))
+          return "got '" + text + "', expected a finite number " + bound;
+        return {};
+      },
+      "NUMBER " + bound);
+}
+
 inline void add_problem_flags(CLI::App& app, ProblemFlags& f) {
   app.add_option("mode", f.mode, "takeoff (eqs. 30-31), landing (eqs. 32-33) or custom (--x0/--xf)")
       ->check(CLI::IsMember({"takeoff", "landing", "custom"}));
-  app.add_option("--tf", f.tf_s, "Horizon tf [s]");
-  app.add_option("-N,--nodes", f.nodes, "Collocation nodes (default: optimizer.nodes)");
+  app.add_option("--tf", f.tf_s, "Horizon tf [s]")->check(finite_at_least(0.0, true));
+  app.add_option("-N,--nodes", f.nodes, "Collocation nodes (default: optimizer.nodes)")
+      ->check(CLI::Range(static_cast<int>(TrajectoryService::kMinNodes), static_cast<int>(TrajectoryService::kMaxNodes)));
   app.add_option("--incentive", f.incentive, "Landing incentive of eq. (17): on, off or default (on for landing)")
       ->check(CLI::IsMember({"on", "off", "default"}));
-  app.add_option("--mass", f.mass_kg, "Total mass [kg]; sets the body mass m1 = mass - m2 - m3 (0 = config)");
-  app.add_option("--takeoff-motor-speed", f.takeoff_motor_speed_radps, "Take-off x0 motor speed [rad/s] (paper: 912.32)");
+  app.add_option("--mass", f.mass_kg, "Total mass [kg]; sets the body mass m1 = mass - m2 - m3 (0 = config)")
+      ->check(finite_at_least(0.0, false));
+  app.add_option("--takeoff-motor-speed", f.takeoff_motor_speed_radps, "Take-off x0 motor speed [rad/s] (paper: 912.32)")
+      ->check(finite_at_least(0.0, false));
   app.add_option("--x0", f.x0, "custom: 16 comma-separated initial states");
   app.add_option("--xf", f.xf, "custom: 16 comma-separated final states ('free' leaves one free)");
 }
 
 /// The Problem the flags describe; false with `err` set on a usage error. nodes = flags.nodes,
-/// or `default_nodes` when the flag was not given.
+/// or `default_nodes` when the flag was not given (its check rejects a given value below 3).
 inline bool make_problem(const ProblemFlags& f, int default_nodes, Problem& problem, std::string& err) {
   problem = Problem{};
   if (f.mode == "takeoff") problem = paper_takeoff(f.tf_s, f.takeoff_motor_speed_radps);

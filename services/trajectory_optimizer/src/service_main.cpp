@@ -41,6 +41,8 @@ int run(edds::ServiceContext& ctx) {
     ecoflight::TrajectoryReply msg = to_msg(r);
     if (r.status == ReplyStatus::InvalidRequest)
       spdlog::warn("request {} (vehicle {}) rejected: {}", r.request_id, r.vehicle_id, r.reason);
+    else if (r.status == ReplyStatus::Busy)
+      spdlog::warn("request {} (vehicle {}) refused, retryable: {}", r.request_id, r.vehicle_id, r.reason);
     else
       spdlog::info("request {} (vehicle {}): {} ({}), energy {:.3f} J, {} iterations, solve {:.3f} s, {} nodes", r.request_id,
                    r.vehicle_id, to_string(r.status), r.reason, r.energy_J, r.iterations, r.solve_time_s, r.node_times_s.size());
@@ -114,7 +116,7 @@ int main(int argc, char** argv) {
       "trajectory_optimizer", "ecoflight trajectory optimizer: minimum-energy trajectories (paper eq. 29) on request over DDS", argc,
       argv,
       [](CLI::App& app) {
-        app.add_option("--queue-capacity", g_queue_capacity, "Requests that may wait; more are answered with an error")
+        app.add_option("--queue-capacity", g_queue_capacity, "Requests that may wait; more are answered with TRAJECTORY_BUSY")
             ->check(CLI::Range(1, 100000));
         app.add_option("--ack-timeout", g_ack_timeout_s, "Seconds to wait for readers to acknowledge a reply")
             ->check(CLI::Range(0.0, 600.0));

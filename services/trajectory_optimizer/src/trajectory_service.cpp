@@ -49,6 +49,7 @@ const char* to_string(ReplyStatus s) {
     case ReplyStatus::Infeasible: return "INFEASIBLE";
     case ReplyStatus::InvalidRequest: return "INVALID_REQUEST";
     case ReplyStatus::Error: return "ERROR";
+    case ReplyStatus::Busy: return "BUSY";
   }
   return "?";
 }
@@ -239,7 +240,7 @@ bool RequestQueue::submit(ServiceRequest r) {
     }
   }
   ServiceReply out = reply_header(r);
-  out.status = ReplyStatus::Error;
+  out.status = ReplyStatus::Busy;  // the service's state, not the request's fault: retry later
   out.reason = refusal;
   deliver(out);
   return false;
@@ -303,7 +304,7 @@ void RequestQueue::run() {
   }
   for (const auto& r : rest) {
     ServiceReply out = reply_header(r);
-    out.status = ReplyStatus::Error;
+    out.status = ReplyStatus::Busy;
     out.reason = "service stopping";
     deliver(out);
   }

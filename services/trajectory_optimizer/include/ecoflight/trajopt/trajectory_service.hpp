@@ -42,8 +42,9 @@ struct ServiceRequest {
   double mass_override_kg = 0.0;          // <= 0: the configured mass
 };
 
-/// = IDL TrajectoryStatus (same order).
-enum class ReplyStatus : int { Ok = 0, MaxIterations, Infeasible, InvalidRequest, Error };
+/// = IDL TrajectoryStatus (same order; new values go last). InvalidRequest is the request's fault,
+/// Busy the service's state (queue full, stopping): the same request may succeed later.
+enum class ReplyStatus : int { Ok = 0, MaxIterations, Infeasible, InvalidRequest, Error, Busy };
 const char* to_string(ReplyStatus s);
 
 /// Mirrors ecoflight::TrajectoryReply.
@@ -110,7 +111,7 @@ class RequestQueue {
   /// becomes idle (`request` = nullptr).
   using StateFn = std::function<void(const ServiceRequest* request, std::size_t queued)>;
 
-  /// `capacity`: waiting requests beyond it are answered at once with Error ("queue full").
+  /// `capacity`: waiting requests beyond it are answered at once with Busy ("queue full").
   RequestQueue(const TrajectoryService& service, ReplyFn on_reply, ProgressFn on_progress = {}, StateFn on_state = {},
                std::size_t capacity = 64);
   ~RequestQueue();  // stop()
@@ -126,7 +127,7 @@ class RequestQueue {
   std::size_t answered() const;
   /// Blocks until the queue is empty and the worker idle, at most timeout_s. True if idle.
   bool wait_idle(double timeout_s) const;
-  /// Finishes the request being solved, answers the waiting ones with Error ("service stopping")
+  /// Finishes the request being solved, answers the waiting ones with Busy ("service stopping")
   /// and joins the worker.
   void stop();
 
