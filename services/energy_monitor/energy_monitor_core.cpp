@@ -1,5 +1,7 @@
 #include "energy_monitor_core.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 
 namespace ecoflight {
@@ -68,6 +70,12 @@ std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::update(const Monitor
   o.battery_energy_left_J = vehicle_.d.usable_energy_J - o.energy_eq28_J;
   o.state_of_charge = 1.0 - o.energy_eq28_J / (vehicle_.p.drone.battery.mass_kg * b.specific_energy_Jpkg);
   o.usable_energy_left_fraction = o.battery_energy_left_J / vehicle_.d.usable_energy_J;
+  if (o.battery_energy_left_J < 0.0 && !exhausted_warned_) {
+    exhausted_warned_ = true;
+    spdlog::warn("usable battery energy exhausted at step {} (t = {:.3f} s): eq. 28 energy {:.1f} J > usable {:.1f} J "
+                 "(Table 1: depth of discharge / safety factor), state of charge {:.4f}; warned once",
+                 o.step, static_cast<double>(o.sim_time_ns) * 1e-9, o.energy_eq28_J, vehicle_.d.usable_energy_J, o.state_of_charge);
+  }
   o.downwash = method_;
   o.epm_dv_mps = dv_;
   const Epm e = epm_at(in.airspeed_mps);

@@ -65,7 +65,8 @@ class EnergyMonitorCore {
 
   /// Processes one plant state. A repeat of the last step returns the cached output unchanged
   /// (`fresh` = false); an older step is ignored (nullopt). Gaps (lost samples) are integrated
-  /// over with the newer sample's held input.
+  /// over with the newer sample's held input. The first step whose usable energy left is below
+  /// zero logs one spdlog warning (the flight goes on: the monitor only observes).
   struct Result {
     EnergyOutput out;
     bool fresh;
@@ -89,6 +90,7 @@ class EnergyMonitorCore {
   EnergyOutput last_;
   double cruise_energy_J_ = 0.0;
   double cruise_distance_m_ = 0.0;
+  bool exhausted_warned_ = false;  // the one warning when battery_energy_left_J goes below zero
 };
 
 }  // namespace ecoflight

@@ -1,4 +1,9 @@
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <sstream>
 
 #include "ecoflight/config.hpp"
 #include "energy_monitor_core.hpp"
@@ -150,6 +155,39 @@ TEST(EnergyMonitorCore, CruiseEnergyByTheEpmModelAndTheUsableFraction) {
   EnergyMonitorCore t(v, c.cosim.energy_monitor);
   for (std::uint64_t k = 0; k <= 100; ++k) r = t.update(sample_at(k, 1100.0, V, 1));
   EXPECT_EQ(r->out.energy_cruise_epm_J, 0.0);
+}
+
+// Issue 9: the usable energy running out is worth one warning, not silence and not one per step.
+TEST(EnergyMonitorCore, WarnsOnceWhenTheUsableEnergyRunsOut) {
+  Config c = default_config();
+  c.params.battery.specific_energy_Jpkg = 1000.0;  // ~417 J usable: gone after ~0.2 s at ~2 kW
+  const Vehicle v = Vehicle::from(c.params);
+  std::ostringstream log;
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("monitor_test", std::make_shared<spdlog::sinks::ostream_sink_st>(log)));
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  std::uint64_t first_negative = 0;
+  std::size_t lines_then = 0;
+  for (std::uint64_t k = 0; k <= 100; ++k) {
+    const auto r = m.update(sample_at(k, 1100.0, 12.0, 2));
+    m.update(sample_at(k, 1100.0, 12.0, 2));  // a repeat of the step warns no more
+    if (r && r->out.battery_energy_left_J < 0.0 && first_negative == 0) {
+      first_negative = k;
+      const std::string now = log.str();
+      lines_then = static_cast<std::size_t>(std::count(now.begin(), now.end(), '\n'));
+    }
+  }
+  spdlog::set_default_logger(previous);
+  const std::string text = log.str();
+  ASSERT_GT(first_negative, 0u) << "the battery did not run out";
+  EXPECT_LT(m.last().battery_energy_left_J, 0.0);
+  EXPECT_EQ(lines_then, 1u) << text;  // logged at the step it happened
+  std::size_t warnings = 0;
+  for (std::size_t at = text.find("usable battery energy"); at != std::string::npos; at = text.find("usable battery energy", at + 1))
+    ++warnings;
+  EXPECT_EQ(warnings, 1u) << text;
+  EXPECT_NE(text.find("[warning]"), std::string::npos) << text;
+  EXPECT_NE(text.find("step " + std::to_string(first_negative)), std::string::npos) << text;
 }
 
 }  // namespace
