@@ -285,11 +285,15 @@ TEST_F(TrajectoryServiceMp, MalformedLandingTakeoffInfeasible) {
     std::cout << "infeasible take-off: " << r->reason() << std::endl;
   }
 
-  // 5. A client whose request the service rejects: exit code 21 with the reason.
+  // 5. A client whose request the service rejects: exit code 21 with the reason. (-N 2 no longer
+  //    gets that far: the client rejects it as a usage error, exit 2, like ecoflight-plan.)
   {
-    const ClientRun c = client({"landing", "-N", "2", "--request-id", "5001", "--timeout", "30", "-q"}, "client_invalid", 60);
+    const ClientRun c = client({"landing", "--mass", "0.5", "--request-id", "5001", "--timeout", "30", "-q"}, "client_invalid", 60);
     EXPECT_EQ(c.code, 21) << c.out;
-    EXPECT_NE(c.out.find("nodes must be in [3, 20000], got 2"), std::string::npos) << c.out;
+    EXPECT_NE(c.out.find("leaves no positive body mass"), std::string::npos) << c.out;
+    const ClientRun u = client({"landing", "-N", "2", "--request-id", "5002", "--timeout", "30", "-q"}, "client_usage", 60);
+    EXPECT_EQ(u.code, 2) << u.out;
+    EXPECT_NE(u.out.find("--nodes"), std::string::npos) << u.out;
   }
 
   // 6. The same request id again (3001, whose take-off reply is still latched on the reply topic):
