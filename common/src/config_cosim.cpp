@@ -11,7 +11,7 @@ void add_cosim(SchemaBuilder& b) {
   b.number("sim.duration_s", EF_FIELD(cosim.sim.duration_s), non_negative, "s", "Simulated time after which the plant finishes (0 = until signalled)");
   b.number("sim.speed_factor", EF_FIELD(cosim.sim.speed_factor), Range{0.0, 1000.0, true, false}, "-", "Realtime mode: simulated seconds per wall-clock second");
   b.text("sim.lockstep_wait_for", EF_FIELD(cosim.sim.lockstep_wait_for),
-         "Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator, mission)");
+         "Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator, mission, recorder)");
   b.number("sim.lockstep_timeout_s", EF_FIELD(cosim.sim.lockstep_timeout_s), positive, "s", "Lockstep: wall time to wait for one step's inputs before failing");
   b.number("sim.startup_timeout_s", EF_FIELD(cosim.sim.startup_timeout_s), positive, "s", "Lockstep: wall time to wait for step 0's inputs (includes discovery)");
   b.integer("sim.startup_min_plant_readers", EF_FIELD(cosim.sim.startup_min_plant_readers), 0, 1000, "-",

@@ -170,19 +170,19 @@ std::string PeerWatch::message(Clock::time_point now) const {
 
 // ------------------------------------------------------------------------------------- TwinCheck
 
-void TwinCheck::heartbeat(std::uint64_t instance, std::uint32_t count, PeerState state, Clock::time_point now) {
+void TwinCheck::heartbeat(std::uint64_t instance, std::int64_t started_ns, PeerState state, Clock::time_point now) {
   if (instance == own_) return;
-  others_[instance] = Other{count, state, now};
+  others_[instance] = Other{started_ns, state, now};
 }
 
-std::string TwinCheck::must_refuse(std::uint32_t own_count, Clock::time_point now) const {
+std::string TwinCheck::must_refuse(Clock::time_point now) const {
   for (const auto& [id, o] : others_) {
     if (o.state == PeerState::Finished || o.state == PeerState::Failed) continue;
     if (std::chrono::duration<double>(now - o.seen).count() > liveliness_s_) continue;
-    const bool older = o.count > own_count || (o.count == own_count && id < own_);
+    const bool older = o.started_ns < own_started_ns_ || (o.started_ns == own_started_ns_ && id < own_);
     if (older)
-      return "another plant with this vehicle id is already running here (" + std::to_string(o.count) +
-             " heartbeats against our " + std::to_string(own_count) + "): refusing to fly a twin";
+      return "another plant with this vehicle id is already running here (it started " +
+             fmt_s(static_cast<double>(own_started_ns_ - o.started_ns) * 1e-9) + " s before this one): refusing to fly a twin";
   }
   return {};
 }

@@ -53,7 +53,7 @@ sim:
   step_ns: 10000000  # [ns] Simulation step (integer nanoseconds)
   duration_s: 40  # [s] Simulated time after which the plant finishes (0 = until signalled)
   speed_factor: 1  # [-] Realtime mode: simulated seconds per wall-clock second
-  lockstep_wait_for: "energy_monitor,cruise_regulator"  # [-] Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator, mission)
+  lockstep_wait_for: "energy_monitor,cruise_regulator"  # [-] Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator, mission, recorder)
   lockstep_timeout_s: 5  # [s] Lockstep: wall time to wait for one step's inputs before failing
   startup_timeout_s: 20  # [s] Lockstep: wall time to wait for step 0's inputs (includes discovery)
   startup_min_plant_readers: 0  # [-] Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state
@@ -63,6 +63,8 @@ sim:
   busy_timeout_s: 300  # [s] Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long
   liveliness_timeout_s: 5  # [s] A waited-for participant whose heartbeat is older than this is not working; after sim.lockstep_timeout_s the plant gives up
   realtime_max_lag_s: 1  # [s] Realtime: behind schedule by more than this, the plant re-anchors its schedule instead of catching up in a burst (0: never)
+  peer_timeout_s: 10  # [s] Followers (monitor, regulator, recorder, mission): the plant's heartbeat silent this long, or a restarted plant, ends them with exit 14
+  peer_startup_timeout_s: 600  # [s] Followers: no heartbeat of a plant at all within this long after their start ends them with exit 14
 dds:
   domain_id: 0  # [-] DDS domain id (env ECOFLIGHT_DOMAIN_ID overrides)
   vehicle_id: 1  # [-] Vehicle id, the key of every topic (env ECOFLIGHT_VEHICLE_ID overrides)

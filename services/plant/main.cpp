@@ -194,7 +194,7 @@ int run(edds::ServiceContext& ctx) {
   // The heartbeats of the participants the plant waits for: who is working, who ended. And of
   // any other plant of this vehicle: the younger of two twins refuses to fly (exit code 15).
   std::mutex twin_mutex;
-  lockstep::TwinCheck twin(P.instance(), sim.liveliness_timeout_s);
+  lockstep::TwinCheck twin(P.instance(), ctx.heartbeat.started_wall_time_ns(), sim.liveliness_timeout_s);
   std::string refusal;
   P.reader_with_info<ecoflight::ServiceStatusPubSubType>(
       edds::topic::kStatus, edds::QosClass::Latched,
@@ -203,10 +203,9 @@ int run(edds::ServiceContext& ctx) {
         if (service == "plant") {
           std::lock_guard l(twin_mutex);
           const bool seen_before = twin.twin_seen();
-          twin.heartbeat(edds::writer_instance(info), s.heartbeat_count(), peer_state(s.state()), lockstep::Clock::now());
+          twin.heartbeat(edds::writer_instance(info), s.started_wall_time_ns(), peer_state(s.state()), lockstep::Clock::now());
           if (!seen_before && twin.twin_seen() && edds::writer_instance(info) != P.instance())
-            spdlog::warn("another plant with vehicle id {} appeared on this domain and prefix (its heartbeat #{}, step {})", vid,
-                         s.heartbeat_count(), s.step());
+            spdlog::warn("another plant with vehicle id {} appeared on this domain and prefix (at its step {})", vid, s.step());
           return;
         }
         if (!loop.watches(service)) return;
@@ -216,7 +215,7 @@ int run(edds::ServiceContext& ctx) {
   auto must_stop = [&] {
     if (edds::shutdown_requested()) return true;
     std::lock_guard l(twin_mutex);
-    if (refusal.empty()) refusal = twin.must_refuse(ctx.heartbeat.count(), lockstep::Clock::now());
+    if (refusal.empty()) refusal = twin.must_refuse(lockstep::Clock::now());
     return !refusal.empty();
   };
 
@@ -236,8 +235,13 @@ int run(edds::ServiceContext& ctx) {
     ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, exit_code::kSimulation);
     return exit_code::kSimulation;
   }
+  std::string refused;
   {
     std::lock_guard l(twin_mutex);
+    refused = refusal;
+  }
+  {  // not under twin_mutex: our own heartbeat reaches our own status reader on this thread
+    const std::string& refusal = refused;
     if (!refusal.empty()) {
       const std::string msg = "vehicle " + std::to_string(vid) + ": " + refusal + " (domain " + std::to_string(P.settings().domain_id) +
                               ", prefix '" + P.settings().topic_prefix + "'; give this plant another dds.vehicle_id or ECOFLIGHT_TOPIC_PREFIX)";

@@ -231,15 +231,28 @@ int run(edds::ServiceContext& ctx) {
     progress->write(m);
   };
 
-  edds::PlantWatch plant(P);
+  edds::PlantWatch plant(P, ctx.config.cosim.sim);
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
   // Never call into DDS or the heartbeat with `mutex` held except to publish progress (the
   // recorder reads no progress): the heartbeat's own status sample is delivered synchronously to
   // the status reader below, which takes `mutex`.
-  P.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry, [&](const ecoflight::PlantState& s) {
+  // Only the first plant instance heard is recorded: a twin with the same vehicle id (which refuses
+  // to fly by itself, exit 15) must not interleave its states into this run's file.
+  std::optional<std::uint64_t> plant_instance;
+  std::uint64_t twin_samples = 0;
+  P.reader_with_info<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry,
+                                                      [&](const ecoflight::PlantState& s, const eprosima::fastdds::dds::SampleInfo& info) {
     bool recorded = false;
     {
       std::lock_guard lock(mutex);
+      const std::uint64_t from = edds::writer_instance(info);
+      if (!plant_instance) plant_instance = from;
+      if (from != *plant_instance) {
+        if (twin_samples++ == 0)
+          spdlog::warn("ignoring plant states of another plant instance with vehicle id {} (step {}): only the first one is recorded",
+                       P.settings().vehicle_id, s.step());
+        return;
+      }
       if (admit(plant_s, s.step())) {
         Row r;
         r.u(s.step()).i(s.sim_time_ns()).a(s.x()).a(s.last_input_radps2()).a(s.wind_mps());
@@ -330,6 +343,10 @@ int run(edds::ServiceContext& ctx) {
       if (failure.empty() && (!st->any || st->last < fin)) gap(*st, st->any ? st->last + 1 : 0, fin, "end_not_received");
   }
   if (!failure.empty()) code = exit_code::kFailure;
+  else if (plant.exit_code() != exit_code::kOk) {
+    spdlog::error("{}; stopping", plant.message());
+    code = plant.exit_code();
+  }
   const std::string how = plant.ended() ? fmt::format("plant {} at step {}", plant.state_name(), plant.final_step())
                                         : std::string(edds::shutdown_requested() ? "stopped by signal" : "stopped");
   const std::size_t rows = plant_s.rows + energy_s.rows + n_cmd + n_mode + n_mission + n_status + gaps.count;

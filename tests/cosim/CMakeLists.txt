@@ -46,7 +46,8 @@ set(COSIM_CASES
   cosim_fig7_from_5:Fig7From5 cosim_fig7_from_20:Fig7From20 cosim_fig7_udp_profile:Fig7UdpProfile
   cosim_determinism:Determinism cosim_missing_participant:MissingParticipant cosim_sigterm:SigTerm
   cosim_two_vehicles:TwoVehicles cosim_cli:Cli cosim_realtime:Realtime
-  cosim_cyclone_interop:CycloneInterop cosim_cyclone_command:CycloneCommand)
+  cosim_cyclone_interop:CycloneInterop cosim_cyclone_command:CycloneCommand
+  cosim_plant_killed:PlantKilled cosim_twin_plant:TwinPlant)
 foreach(entry ${COSIM_CASES})
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 name)

@@ -273,23 +273,27 @@ TEST(PeerWatch, AFollowerSeesThePlantEndFailGoSilentOrRestartNeverWaitsForever) 
 
 TEST(TwinCheck, TheYoungerOfTwoLivePlantsRefusesTheOlderFlies) {
   const auto t0 = Clock::now();
-  TwinCheck old_one(1, 5.0), young(2, 5.0);
-  old_one.heartbeat(1, 30, PeerState::Running, t0);  // its own: ignored
+  const std::int64_t s_old = 1'000'000'000, s_young = 1'300'000'000;  // started 0.3 s apart
+  TwinCheck old_one(1, s_old, 5.0), young(2, s_young, 5.0);
+  old_one.heartbeat(1, s_old, PeerState::Running, t0);  // its own: ignored
   EXPECT_FALSE(old_one.twin_seen());
-  old_one.heartbeat(2, 1, PeerState::Running, t0);
-  young.heartbeat(1, 30, PeerState::Running, t0);
-  EXPECT_TRUE(old_one.must_refuse(30, t0).empty());
+  old_one.heartbeat(2, s_young, PeerState::Running, t0);
+  young.heartbeat(1, s_old, PeerState::Running, t0);
+  EXPECT_TRUE(old_one.must_refuse(t0).empty());
   EXPECT_TRUE(old_one.twin_seen());
-  EXPECT_NE(young.must_refuse(1, t0).find("already running"), std::string::npos);
-  // Equal counts: the smaller instance id flies.
-  EXPECT_TRUE(old_one.must_refuse(1, t0).empty());
-  EXPECT_FALSE(young.must_refuse(30, t0).empty());
+  EXPECT_NE(young.must_refuse(t0).find("started 0.3 s before this one"), std::string::npos) << young.must_refuse(t0);
+  // Started at the same nanosecond: the smaller instance id flies.
+  TwinCheck a(1, s_old, 5.0), b(2, s_old, 5.0);
+  a.heartbeat(2, s_old, PeerState::Running, t0);
+  b.heartbeat(1, s_old, PeerState::Running, t0);
+  EXPECT_TRUE(a.must_refuse(t0).empty());
+  EXPECT_FALSE(b.must_refuse(t0).empty());
   // A twin that ended, or whose heartbeat is stale, is no reason to refuse.
-  TwinCheck late(3, 5.0);
-  late.heartbeat(1, 30, PeerState::Running, t0);
-  EXPECT_TRUE(late.must_refuse(1, t0 + 6s).empty());
-  late.heartbeat(1, 31, PeerState::Finished, t0 + 6s);
-  EXPECT_TRUE(late.must_refuse(1, t0 + 6s).empty());
+  TwinCheck late(3, s_young, 5.0);
+  late.heartbeat(1, s_old, PeerState::Running, t0);
+  EXPECT_TRUE(late.must_refuse(t0 + 6s).empty());
+  late.heartbeat(1, s_old, PeerState::Finished, t0 + 6s);
+  EXPECT_TRUE(late.must_refuse(t0 + 6s).empty());
 }
 
 }  // namespace

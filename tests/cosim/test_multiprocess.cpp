@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "ecoflight/exit_codes.hpp"
 #include "ecoflight/dds/participant.hpp"
 
 namespace ecoflight {
@@ -299,9 +300,9 @@ std::string binary(const std::string& service) {
 
 /// Fixed index per case (with the pid it gives the DDS domain). Keep in sync with the TESTs.
 constexpr const char* kCases[] = {"Fig7UdpProfile", "Fig7From5", "Fig7From20", "Determinism",   "MissingParticipant", "SigTerm",
-                                  "TwoVehicles",    "Cli",       "Realtime",   "CycloneInterop", "CycloneCommand"};
+                                  "TwoVehicles",    "Cli",       "Realtime",   "CycloneInterop", "CycloneCommand", "PlantKilled", "TwinPlant"};
 constexpr int kCaseCount = static_cast<int>(sizeof kCases / sizeof kCases[0]);
-static_assert(kCaseCount <= 12);
+static_assert(kCaseCount <= 14);
 
 class Cosim : public ::testing::Test {
  protected:
@@ -310,9 +311,9 @@ class Cosim : public ::testing::Test {
     const auto it = std::find_if(std::begin(kCases), std::end(kCases), [&](const char* c) { return name_ == c; });
     ASSERT_NE(it, std::end(kCases)) << "add " << name_ << " to kCases";
     const int index = static_cast<int>(it - std::begin(kCases));
-    // 1 + 12 * (pid mod 19) + index <= 228 (Fast DDS domains are 0..232 on UDP): one domain per case in
+    // 1 + 14 * (pid mod 16) + index <= 224 (Fast DDS domains are 0..232 on UDP): one domain per case in
     // this process; concurrent processes are kept apart by the topic prefix as well.
-    domain_ = 1 + 12 * static_cast<int>(::getpid() % 19) + index;
+    domain_ = 1 + 14 * static_cast<int>(::getpid() % 16) + index;
     prefix_ = "mp" + std::to_string(::getpid()) + "_" + name_ + "/";
     dir_ = fs::path(ECOFLIGHT_COSIM_WORK_DIR) / (name_ + "-" + std::to_string(::getpid()));
     fs::remove_all(dir_);
@@ -712,6 +713,64 @@ TEST_F(Cosim, MissingParticipant) {
         << describe(mon_st);
     std::cout << "regulator missing: " << line[0] << std::endl;
   }
+}
+
+TEST_F(Cosim, PlantKilled) {
+  // kill -9 the plant in the middle of a lockstep run: no goodbye, no FINISHED. Every follower
+  // notices the silence within sim.peer_timeout_s and exits 14 saying so; none waits forever.
+  std::string text = add_sim(fig7_config(5, 600), "peer_timeout_s", "3");
+  CosimRun r(domain_, prefix_, dir_, text);
+  ASSERT_NO_FATAL_FAILURE(start_full(r));
+  ASSERT_TRUE(r.obs().wait(60, [](auto& v, auto&) { return !v[1].plant.empty() && v[1].plant.back().step() >= 500; }))
+      << "the plant did not reach step 500 within 60 s:\n" << tail(r.proc("plant").log());
+  r.proc("plant").signal(SIGKILL);
+  const auto t_kill = Clock::now();
+  for (const auto& s : kFollowers) {
+    int rc = -1;
+    ASSERT_NO_FATAL_FAILURE(r.wait_exit(s, 30, &rc));
+    const std::string log = r.proc(s).log();
+    EXPECT_EQ(rc, ecoflight::exit_code::kPlantLost) << s << ":\n" << tail(log);
+    EXPECT_NE(log.find("plant lost: no heartbeat for more than sim.peer_timeout_s = 3 s"), std::string::npos) << s << ":\n" << tail(log);
+  }
+  const double took = seconds_since(t_kill);
+  EXPECT_LT(took, 3.0 + 10.0) << "the followers took " << took << " s after the kill";
+  std::cout << "plant killed: the followers exited 14 within " << fix(took, 2) << " s (sim.peer_timeout_s 3)" << std::endl;
+}
+
+TEST_F(Cosim, TwinPlant) {
+  // A second plant with the same vehicle id, prefix and domain while the first flies: the second
+  // refuses (exit 15) and names the reason; the first run is untouched (its followers ignore the
+  // twin's states and heartbeats) and ends normally with every step recorded once.
+  // The recorder is a lockstep participant here, so that the file can be checked step by step.
+  CosimRun r(domain_, prefix_, dir_, add_sim(fig7_config(5, 30), "lockstep_wait_for", "energy_monitor,cruise_regulator,recorder"));
+  ASSERT_NO_FATAL_FAILURE(start_full(r));
+  ASSERT_TRUE(r.obs().wait(60, [](auto& v, auto&) { return !v[1].plant.empty() && v[1].plant.back().step() >= 200; }))
+      << tail(r.proc("plant").log());
+  auto& twin = r.start("plant", {}, std::nullopt, "plant_twin");
+  const auto t0 = Clock::now();
+  int rc_twin = -1;
+  ASSERT_NO_FATAL_FAILURE(r.wait_exit("plant_twin", 30, &rc_twin));
+  EXPECT_EQ(rc_twin, ecoflight::exit_code::kDuplicateVehicle) << tail(twin.log());
+  EXPECT_NE(twin.log().find("another plant with this vehicle id is already running"), std::string::npos) << tail(twin.log());
+  const double took = seconds_since(t0);
+  for (const auto& s : {"plant", "energy_monitor", "cruise_regulator", "recorder"}) {
+    int rc = -1;
+    ASSERT_NO_FATAL_FAILURE(r.wait_exit(s, 90, &rc));
+    EXPECT_EQ(rc, 0) << s << ":\n" << tail(r.proc(s).log());
+  }
+  EXPECT_NE(r.proc("plant").log().find("finished at step 3000"), std::string::npos) << tail(r.proc("plant").log());
+  // The recorded plant states are the first plant's: every step once, in order.
+  const Csv plant = read_csv(r.dir() / "rec" / "plant_state.csv");
+  ASSERT_FALSE(plant.rows.empty());
+  const auto col = plant.col("step");
+  std::uint64_t expect = 0;
+  for (const auto& row : plant.rows) {
+    ASSERT_EQ(std::stoull(row[col]), expect) << "plant_state.csv: a duplicate or a hole";
+    ++expect;
+  }
+  EXPECT_EQ(expect - 1, 3000u);
+  std::cout << "twin plant: refused (exit " << rc_twin << ") within " << fix(took, 2) << " s; the first run finished at step 3000"
+            << std::endl;
 }
 
 TEST_F(Cosim, SigTerm) {

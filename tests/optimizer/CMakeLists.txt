@@ -40,7 +40,7 @@ if(TARGET ecoflight-trajectory-optimizer)
     ECOFLIGHT_UDP_PROFILE="${PROJECT_SOURCE_DIR}/tests/cosim/udp_unicast_profile.xml")
   # One ctest per case (each its own process: the UDP case needs a fresh Fast DDS profile), serialised
   # with the other CPU-heavy runs by RESOURCE_LOCK cosim_cpu. The program fails if its filter selects no test.
-  foreach(case MalformedLandingTakeoffInfeasible ClientTimesOutWithoutService LargeReplySharedMemory LargeReplyUdpFragmented)
+  foreach(case MalformedLandingTakeoffInfeasible ClientTimesOutWithoutService ClientLearnsTheServiceDiedMidSolve LargeReplySharedMemory LargeReplyUdpFragmented)
     add_test(NAME optimizer_service.${case} COMMAND ecoflight_trajopt_service_mp_tests --gtest_filter=TrajectoryServiceMp.${case})
     set_tests_properties(optimizer_service.${case} PROPERTIES TIMEOUT 120 LABELS "optimizer;multiprocess" RESOURCE_LOCK cosim_cpu
                          SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -30,6 +30,7 @@
 #include "child_process.hpp"
 #include "ecoflight/config.hpp"
 #include "ecoflight/dds/participant.hpp"
+#include "ecoflight/exit_codes.hpp"
 #include "ecoflight/trajopt/trajectory_optimizer.hpp"
 
 namespace {
@@ -316,6 +317,31 @@ TEST_F(TrajectoryServiceMp, MalformedLandingTakeoffInfeasible) {
   const auto code = svc.wait_for(30);
   ASSERT_TRUE(code) << "service did not stop within 30 s";
   EXPECT_EQ(*code, 0) << svc.log();
+}
+
+TEST_F(TrajectoryServiceMp, ClientLearnsTheServiceDiedMidSolve) {
+  // kill -9 the service while it solves our request: the client reports it from the service's
+  // heartbeat within sim.peer_timeout_s (2 s here), exit code 24, not after its --timeout (120 s).
+  const fs::path cfg = dir_ / "config.yaml";
+  std::ofstream(cfg) << "version: 1\nsim:\n  peer_timeout_s: 2\n";
+  Child svc("service", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()}, env_, dir_ / "service.log");
+  std::vector<std::string> argv{ECOFLIGHT_PLAN_CLIENT_EXE, "--config", cfg.string(), "takeoff", "--tf", "22", "-N", "500", "--timeout", "120", "-q"};
+  Child cl("client", argv, env_, dir_ / "client.log");
+  const auto deadline = Clock::now() + std::chrono::seconds(60);
+  while (svc.log().find("solving") == std::string::npos) {
+    ASSERT_LT(Clock::now(), deadline) << "the service never started solving:\n" << svc.log() << "\nclient:\n" << cl.log();
+    ASSERT_FALSE(cl.poll().has_value()) << "the client ended before the solve:\n" << cl.log();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  svc.signal(SIGKILL);
+  const auto t_kill = Clock::now();
+  const auto code = cl.wait_for(30);
+  const double took = std::chrono::duration<double>(Clock::now() - t_kill).count();
+  ASSERT_TRUE(code.has_value()) << "the client still waits 30 s after the service died:\n" << cl.log();
+  EXPECT_EQ(*code, ecoflight::exit_code::kTrajectoryServiceLost) << cl.log();
+  EXPECT_NE(cl.log().find("trajectory optimizer lost"), std::string::npos) << cl.log();
+  EXPECT_LT(took, 2.0 + 5.0);
+  std::cout << "service killed mid-solve: the client exited " << *code << " after " << took << " s" << std::endl;
 }
 
 TEST_F(TrajectoryServiceMp, ClientTimesOutWithoutService) {

@@ -25,3 +25,10 @@ foreach(entry ${RECORDER_CASES})
   add_test(NAME ${name} COMMAND ecoflight_recorder_tests --gtest_filter=Recorder.${gtest_case})
   set_tests_properties(${name} PROPERTIES TIMEOUT 90 LABELS "cosim;multiprocess;recorder" RESOURCE_LOCK cosim_cpu)
 endforeach()
+# A process restarted after kill -9 can silently receive nothing over Fast DDS 2.9's shared-memory
+# transport (it reuses the dead process' port; upstream eProsima/Fast-DDS#2811, #5053): measured
+# here, the restarted recorder got no ServiceStatus in 2 of 3 restarts with the default transports
+# and in none of 4 failed with UDP only. Restarts are supported on the UDP-only profile (the
+# containers' default; docs/reliability.md), which this case uses.
+set_tests_properties(recorder_kill_restart PROPERTIES
+                     ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")

@@ -227,25 +227,28 @@ class PeerWatch {
 };
 
 /// A plant's check for a twin: another live plant with the same vehicle id on the same domain and
-/// topic prefix. The older one (more heartbeats, then the smaller instance id) keeps flying; the
-/// younger refuses to start (exit code 15) instead of being merged into the other's telemetry.
+/// topic prefix. The older one (started first, by the heartbeat's start time; then the smaller
+/// instance id) keeps flying; the younger refuses to start (exit code 15) instead of being merged
+/// into the other's telemetry.
 class TwinCheck {
  public:
-  TwinCheck(std::uint64_t own_instance, double liveliness_timeout_s) : own_(own_instance), liveliness_s_(liveliness_timeout_s) {}
-  /// A heartbeat of a plant with our vehicle id; `count` is its heartbeat counter.
-  void heartbeat(std::uint64_t instance, std::uint32_t count, PeerState state, Clock::time_point now);
-  /// Our own heartbeat counter now. Returns the message when we must refuse, empty otherwise.
-  std::string must_refuse(std::uint32_t own_count, Clock::time_point now) const;
-  /// A younger twin was seen (the older one logs it once).
+  TwinCheck(std::uint64_t own_instance, std::int64_t own_started_ns, double liveliness_timeout_s)
+      : own_(own_instance), own_started_ns_(own_started_ns), liveliness_s_(liveliness_timeout_s) {}
+  /// A heartbeat of a plant with our vehicle id that started at `started_ns` (system clock).
+  void heartbeat(std::uint64_t instance, std::int64_t started_ns, PeerState state, Clock::time_point now);
+  /// The message when we must refuse, empty otherwise.
+  std::string must_refuse(Clock::time_point now) const;
+  /// Another plant was seen (the older one logs it once).
   bool twin_seen() const { return !others_.empty(); }
 
  private:
   struct Other {
-    std::uint32_t count = 0;
+    std::int64_t started_ns = 0;
     PeerState state = PeerState::Unknown;
     Clock::time_point seen{};
   };
   std::uint64_t own_;
+  std::int64_t own_started_ns_;
   double liveliness_s_;
   std::map<std::uint64_t, Other> others_;
 };

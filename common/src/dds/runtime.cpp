@@ -47,7 +47,8 @@ Heartbeat::Heartbeat(Participant& participant, std::string service, double perio
     : writer_(participant.writer<ecoflight::ServiceStatusPubSubType>(topic::kStatus, QosClass::Latched, 16)),
       service_(std::move(service)),
       vehicle_id_(participant.settings().vehicle_id),
-      period_s_(period_s) {
+      period_s_(period_s),
+      started_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count()) {
   {
     std::lock_guard lock(mutex_);
     publish_locked();
@@ -62,11 +63,6 @@ Heartbeat::~Heartbeat() {
   }
   cv_.notify_all();
   if (thread_.joinable()) thread_.join();
-}
-
-std::uint32_t Heartbeat::count() {
-  std::lock_guard lock(mutex_);
-  return count_;
 }
 
 void Heartbeat::progress(std::uint64_t step, std::int64_t sim_time_ns) {
@@ -114,6 +110,7 @@ void Heartbeat::publish_locked() {
   s.detail(detail_.substr(0, 256));
   s.wall_time_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
   s.heartbeat_count(++count_);
+  s.started_wall_time_ns(started_ns_);
   s.exit_code(exit_code_);
   if (!writer_.write(s)) spdlog::warn("status: DDS refused the heartbeat sample");
 }

@@ -20,6 +20,8 @@
 #include "problem_flags.hpp"
 #include "ecoflight/config.hpp"
 #include "ecoflight/dds/participant.hpp"
+#include "ecoflight/dds/plant_watch.hpp"
+#include "ecoflight/lockstep.hpp"
 #include "ecoflight/exit_codes.hpp"
 #include "ecoflight/trajopt/trajectory_service.hpp"
 
@@ -109,7 +111,9 @@ int main(int argc, char** argv) {
         }
       return false;
     };
-    edds::ReaderScope scope(participant);
+    lockstep::PeerWatch service_watch("trajectory optimizer", {cfg.cosim.sim.peer_timeout_s, std::numeric_limits<double>::infinity()},
+                                      Clock::now());
+    edds::ReaderScope scope(participant);  // readers die before the state above
     participant.reader_with_info<ecoflight::TrajectoryReplyPubSubType>(
         edds::topic::kTrajectoryReply, edds::QosClass::Latched,
         [&](const ecoflight::TrajectoryReply& r, const eprosima::fastdds::dds::SampleInfo& info) {
@@ -118,6 +122,18 @@ int main(int argc, char** argv) {
           candidates.emplace_back(from_msg(r), info.related_sample_identity);
           cv.notify_all();
         });
+    // The service's heartbeat: a service that dies while our request is outstanding (kill -9 says
+    // no goodbye) is reported within sim.peer_timeout_s, exit code 24, instead of after --timeout.
+    participant.reader_with_info<ecoflight::ServiceStatusPubSubType>(
+        edds::topic::kStatus, edds::QosClass::Latched,
+        [&](const ecoflight::ServiceStatus& st, const eprosima::fastdds::dds::SampleInfo& info) {
+          if (st.service().to_string() != "trajectory_optimizer") return;
+          std::lock_guard lock(m);
+          service_watch.heartbeat(edds::writer_instance(info), edds::peer_state_of(static_cast<int>(st.state())), st.step(),
+                                  st.detail().to_string(), Clock::now());
+          cv.notify_all();
+        },
+        16);
     auto writer = participant.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
     const auto t0 = Clock::now();
     const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
@@ -136,9 +152,20 @@ int main(int argc, char** argv) {
     {
       std::unique_lock lock(m);
       sent = params.sample_identity();
-      if (!cv.wait_until(lock, deadline, pick))
-        return fail(exit_code::kTrajectoryTimeout,
-                    "no reply to request " + std::to_string(request_id) + " within " + std::to_string(timeout_s) + " s");
+      // A service that ended normally (SIGTERM) before replying is lost to this request as well.
+      auto service_gone = [&] {
+        const auto now = Clock::now();
+        return service_watch.lost(now) || service_watch.ended_normally(now);
+      };
+      while (!pick()) {
+        if (service_gone())
+          return fail(exit_code::kTrajectoryServiceLost,
+                      "request " + std::to_string(request_id) + ": " + service_watch.message(Clock::now()) + "; no reply will come");
+        if (Clock::now() >= deadline)
+          return fail(exit_code::kTrajectoryTimeout,
+                      "no reply to request " + std::to_string(request_id) + " within " + std::to_string(timeout_s) + " s");
+        cv.wait_until(lock, std::min(deadline, Clock::now() + std::chrono::milliseconds(100)));
+      }
     }
     const double round_trip = std::chrono::duration<double>(Clock::now() - t_send).count();
     participant.delete_readers();

@@ -39,8 +39,9 @@ class Heartbeat {
   Heartbeat(const Heartbeat&) = delete;
   Heartbeat& operator=(const Heartbeat&) = delete;
 
-  /// Heartbeats published so far (what a twin of this service compares, see lockstep::TwinCheck).
-  std::uint32_t count();
+  /// When this process's heartbeat started (system clock, ns since the Unix epoch): the older of
+  /// two twins is the one that started first (lockstep::TwinCheck).
+  std::int64_t started_wall_time_ns() const { return started_ns_; }
   /// Progress, published with the next heartbeat.
   void progress(std::uint64_t step, std::int64_t sim_time_ns);
   /// State change, published now.
@@ -66,6 +67,7 @@ class Heartbeat {
   std::uint64_t step_ = 0;
   std::int64_t sim_time_ns_ = 0;
   std::uint32_t count_ = 0;
+  std::int64_t started_ns_ = 0;
   std::thread thread_;
 };
 
