@@ -163,7 +163,7 @@ std::string PeerWatch::message(Clock::time_point now) const {
       return peer_ + " restarted (a new instance after the followed one went silent at step " + std::to_string(step_) +
              "): this run cannot be continued";
     case Verdict::NeverSeen:
-      return "no " + peer_ + " heartbeat within sim.peer_startup_timeout_s = " + fmt_s(t_.startup_timeout_s) + " s";
+      return "no " + peer_ + " heartbeat within " + t_.startup_key + " = " + fmt_s(t_.startup_timeout_s) + " s";
   }
   return {};
 }

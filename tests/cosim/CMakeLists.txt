@@ -60,3 +60,7 @@ endforeach()
 set_tests_properties(cosim_fig7_udp_profile PROPERTIES
                      ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${CMAKE_CURRENT_SOURCE_DIR}/udp_unicast_profile.xml")
 set_tests_properties(cosim_cyclone_interop cosim_cyclone_command PROPERTIES TIMEOUT 90 LABELS "cosim;multiprocess;interop")
+# kill -9 of the plant: on UDP only, so that it leaves no shared-memory port behind (a later
+# participant reusing a dead one's port can receive nothing: docs/reliability.md).
+set_tests_properties(cosim_plant_killed PROPERTIES
+                     ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")

@@ -35,6 +35,10 @@ foreach(entry mission_lockstep:LockstepFlightLandsOnThePadTwiceBitIdenticalAndAs
   add_test(NAME ${name} COMMAND ecoflight_mission_multiprocess_tests --gtest_filter=MissionMultiprocess.${gtest_case})
   set_tests_properties(${name} PROPERTIES TIMEOUT 400 LABELS "mission;multiprocess" RESOURCE_LOCK cosim_cpu)
 endforeach()
+# kill -9 of the optimizer: on UDP only, so that it leaves no shared-memory port behind (a later
+# participant reusing a dead one's port can receive nothing: docs/reliability.md).
+set_tests_properties(mission_optimizer_killed PROPERTIES
+                     ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
 
 # The local launcher's exit codes and teardown.
 add_test(NAME mission_launcher COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launcher.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})

@@ -45,6 +45,10 @@ if(TARGET ecoflight-trajectory-optimizer)
     set_tests_properties(optimizer_service.${case} PROPERTIES TIMEOUT 120 LABELS "optimizer;multiprocess" RESOURCE_LOCK cosim_cpu
                          SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   endforeach()
+  # kill -9 of the service: on UDP only, so that it leaves no shared-memory port behind (a later
+  # participant reusing a dead one's port can receive nothing: docs/reliability.md).
+  set_tests_properties(optimizer_service.ClientLearnsTheServiceDiedMidSolve PROPERTIES
+                       ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
 endif()
 
 # Timed CLI (not a test): nnz(L) and factorisation time of the KKT matrix in three row orders

@@ -339,7 +339,7 @@ TEST_F(TrajectoryServiceMp, ClientLearnsTheServiceDiedMidSolve) {
   const double took = std::chrono::duration<double>(Clock::now() - t_kill).count();
   ASSERT_TRUE(code.has_value()) << "the client still waits 30 s after the service died:\n" << cl.log();
   EXPECT_EQ(*code, ecoflight::exit_code::kTrajectoryServiceLost) << cl.log();
-  EXPECT_NE(cl.log().find("trajectory optimizer lost"), std::string::npos) << cl.log();
+  EXPECT_NE(cl.log().find("no reply will come"), std::string::npos) << cl.log();
   EXPECT_LT(took, 2.0 + 5.0);
   std::cout << "service killed mid-solve: the client exited " << *code << " after " << took << " s" << std::endl;
 }

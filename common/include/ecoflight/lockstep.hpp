@@ -187,6 +187,7 @@ class PeerWatch {
   struct Timing {
     double silent_timeout_s = 10.0;   // a followed peer silent this long is lost
     double startup_timeout_s = 600.0; // no heartbeat at all within this long after start: lost
+    std::string startup_key = "sim.peer_startup_timeout_s";  // named in the message
   };
   enum class Verdict {
     Waiting,   // not heard yet, still within startup_timeout_s
@@ -201,6 +202,8 @@ class PeerWatch {
 
   /// A heartbeat of `instance` (any id unique per process: the writer's GUID) in `state`.
   void heartbeat(std::uint64_t instance, PeerState state, std::uint64_t step, const std::string& detail, Clock::time_point now);
+  /// New timing, the startup timeout counted from `start` (what was heard is kept).
+  void retime(Timing t, Clock::time_point start) { t_ = std::move(t), start_ = start; }
   Verdict verdict(Clock::time_point now) const;
   /// One line for the log: what happened, with the last step and how long ago.
   std::string message(Clock::time_point now) const;

@@ -111,8 +111,11 @@ int main(int argc, char** argv) {
         }
       return false;
     };
-    lockstep::PeerWatch service_watch("trajectory optimizer", {cfg.cosim.sim.peer_timeout_s, std::numeric_limits<double>::infinity()},
-                                      Clock::now());
+    // Until the request is sent the watch waits without limit (--timeout bounds the discovery);
+    // from then on, a live service's heartbeat (latched, 1 Hz) must arrive within sim.peer_timeout_s.
+    lockstep::PeerWatch service_watch(
+        "trajectory optimizer", lockstep::PeerWatch::Timing{cfg.cosim.sim.peer_timeout_s, std::numeric_limits<double>::infinity(), ""},
+        Clock::now());
     edds::ReaderScope scope(participant);  // readers die before the state above
     participant.reader_with_info<ecoflight::TrajectoryReplyPubSubType>(
         edds::topic::kTrajectoryReply, edds::QosClass::Latched,
@@ -152,6 +155,9 @@ int main(int argc, char** argv) {
     {
       std::unique_lock lock(m);
       sent = params.sample_identity();
+      service_watch.retime(
+          lockstep::PeerWatch::Timing{cfg.cosim.sim.peer_timeout_s, cfg.cosim.sim.peer_timeout_s, "sim.peer_timeout_s after the request"},
+          Clock::now());
       // A service that ended normally (SIGTERM) before replying is lost to this request as well.
       auto service_gone = [&] {
         const auto now = Clock::now();

@@ -33,7 +33,7 @@ inline lockstep::PeerState peer_state_of(int service_state) {
 class PlantWatch {
  public:
   explicit PlantWatch(Participant& p, const SimConfig& sim = SimConfig{})
-      : watch_("plant", lockstep::PeerWatch::Timing{sim.peer_timeout_s, sim.peer_startup_timeout_s}, lockstep::Clock::now()) {
+      : watch_("plant", lockstep::PeerWatch::Timing{sim.peer_timeout_s, sim.peer_startup_timeout_s, "sim.peer_startup_timeout_s"}, lockstep::Clock::now()) {
     p.reader_with_info<ecoflight::ServiceStatusPubSubType>(
         topic::kStatus, QosClass::Latched,
         [this](const ecoflight::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo& info) {
