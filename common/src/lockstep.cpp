@@ -125,7 +125,7 @@ void PeerWatch::heartbeat(std::uint64_t instance, PeerState state, std::uint64_t
     seen_ = true, instance_ = instance;
   } else if (instance != instance_) {
     // Another instance: a twin while ours is alive (ignored; it refuses by itself), a restart after.
-    const bool ours_alive = std::chrono::duration<double>(now - last_).count() <= t_.silent_timeout_s &&
+    const bool ours_alive = std::chrono::duration<double>(now - last_).count() <= std::min(t_.restart_silence_s, t_.silent_timeout_s) &&
                             state_ != PeerState::Finished && state_ != PeerState::Failed;
     if (ours_alive || restarted_) {
       ++ignored_;

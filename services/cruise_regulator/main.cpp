@@ -20,7 +20,7 @@ int run(edds::ServiceContext& ctx) {
   auto writer = ctx.participant.writer<ecoflight::AirspeedCommandPubSubType>(edds::topic::kAirspeedCommand, edds::QosClass::Command);
   std::mutex mutex;
   bool announced = false;
-  edds::PlantWatch plant(ctx.participant, ctx.config.cosim.sim);
+  edds::PlantWatch plant(ctx.participant, ctx.config.cosim.sim, ctx.config.cosim.dds.heartbeat_period_s);
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
   ctx.participant.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
                                                            [&](const ecoflight::EnergyState& e) {
@@ -57,7 +57,10 @@ int run(edds::ServiceContext& ctx) {
   if (plant.ended())
     spdlog::info("plant {} at step {}; last command {:.4f} m/s at step {}", plant.state_name(), plant.final_step(),
                  core.last().airspeed_cmd_mps, core.last().step);
-  if (plant.exit_code() != exit_code::kOk) spdlog::error("{}; stopping", plant.message());
+  if (plant.exit_code() != exit_code::kOk) {  // said in the log and in the final heartbeat (a restarted plant reads it)
+    spdlog::error("{}; stopping", plant.message());
+    ctx.heartbeat.set(edds::Heartbeat::State::Error, plant.message(), plant.exit_code());
+  }
   return plant.exit_code();
 }
 }  // namespace

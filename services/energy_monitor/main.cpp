@@ -46,7 +46,7 @@ int run(edds::ServiceContext& ctx) {
   const std::uint32_t vid = ctx.participant.settings().vehicle_id;
   auto writer = ctx.participant.writer<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry);
   std::mutex mutex;
-  edds::PlantWatch plant(ctx.participant, ctx.config.cosim.sim);
+  edds::PlantWatch plant(ctx.participant, ctx.config.cosim.sim, ctx.config.cosim.dds.heartbeat_period_s);
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
   ctx.participant.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState,
                                                           ctx.config.cosim.sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry,
@@ -76,7 +76,10 @@ int run(edds::ServiceContext& ctx) {
   if (plant.ended())
     spdlog::info("plant {} at step {}; last energy step {}: eq28 energy {:.6f} J, model EPM {:.4f} J/m at {:.4f} m/s",
                  plant.state_name(), plant.final_step(), o.step, o.energy_eq28_J, o.epm_model_Jpm, o.airspeed_mps);
-  if (plant.exit_code() != exit_code::kOk) spdlog::error("{}; stopping", plant.message());
+  if (plant.exit_code() != exit_code::kOk) {  // said in the log and in the final heartbeat (a restarted plant reads it)
+    spdlog::error("{}; stopping", plant.message());
+    ctx.heartbeat.set(edds::Heartbeat::State::Error, plant.message(), plant.exit_code());
+  }
   return plant.exit_code();
 }
 }  // namespace

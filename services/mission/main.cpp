@@ -126,7 +126,7 @@ int run(edds::ServiceContext& ctx) {
   std::map<std::uint64_t, SampleIdentity> sent;  // request id -> the request sample's identity
 
   Inbox in;
-  edds::PlantWatch plant_watch(P, cfg.cosim.sim);  // a plant that goes silent or restarts (kill -9)
+  edds::PlantWatch plant_watch(P, cfg.cosim.sim, cfg.cosim.dds.heartbeat_period_s);  // a plant that goes silent or restarts (kill -9)
   edds::ReaderScope reader_scope(P);  // readers die before the inbox they fill
   P.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry, [&](const ecoflight::PlantState& s) {
     if (!core.due(s.step()) && lockstep) return;  // not a tick: nothing to answer

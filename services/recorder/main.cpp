@@ -231,7 +231,7 @@ int run(edds::ServiceContext& ctx) {
     progress->write(m);
   };
 
-  edds::PlantWatch plant(P, ctx.config.cosim.sim);
+  edds::PlantWatch plant(P, ctx.config.cosim.sim, ctx.config.cosim.dds.heartbeat_period_s);
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
   // Never call into DDS or the heartbeat with `mutex` held except to publish progress (the
   // recorder reads no progress): the heartbeat's own status sample is delivered synchronously to
@@ -345,6 +345,9 @@ int run(edds::ServiceContext& ctx) {
   if (!failure.empty()) code = exit_code::kFailure;
   else if (plant.exit_code() != exit_code::kOk) {
     spdlog::error("{}; stopping", plant.message());
+    lock.unlock();  // our own heartbeat reaches our own status reader, which takes `mutex`
+    ctx.heartbeat.set(edds::Heartbeat::State::Error, plant.message(), plant.exit_code());
+    lock.lock();
     code = plant.exit_code();
   }
   const std::string how = plant.ended() ? fmt::format("plant {} at step {}", plant.state_name(), plant.final_step())

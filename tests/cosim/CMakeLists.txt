@@ -47,7 +47,7 @@ set(COSIM_CASES
   cosim_determinism:Determinism cosim_missing_participant:MissingParticipant cosim_sigterm:SigTerm
   cosim_two_vehicles:TwoVehicles cosim_cli:Cli cosim_realtime:Realtime
   cosim_cyclone_interop:CycloneInterop cosim_cyclone_command:CycloneCommand
-  cosim_plant_killed:PlantKilled cosim_twin_plant:TwinPlant)
+  cosim_plant_killed:PlantKilled cosim_twin_plant:TwinPlant cosim_plant_restarted:PlantRestarted)
 foreach(entry ${COSIM_CASES})
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 name)
@@ -62,5 +62,5 @@ set_tests_properties(cosim_fig7_udp_profile PROPERTIES
 set_tests_properties(cosim_cyclone_interop cosim_cyclone_command PROPERTIES TIMEOUT 90 LABELS "cosim;multiprocess;interop")
 # kill -9 of the plant: on UDP only, so that it leaves no shared-memory port behind (a later
 # participant reusing a dead one's port can receive nothing: docs/reliability.md).
-set_tests_properties(cosim_plant_killed PROPERTIES
+set_tests_properties(cosim_plant_killed cosim_plant_restarted PROPERTIES
                      ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")

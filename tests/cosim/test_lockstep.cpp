@@ -261,6 +261,12 @@ TEST(PeerWatch, AFollowerSeesThePlantEndFailGoSilentOrRestartNeverWaitsForever) 
     EXPECT_EQ(w.ignored_heartbeats(), 1u);
     EXPECT_EQ(w.last_step(), 100u);
   }
+  {  // another instance after ours missed 3 heartbeats (restart_silence_s), within the silent timeout: a restart
+    PeerWatch w("plant", t, t0);
+    w.heartbeat(7, PeerState::Running, 24257, "", t0 + 1s);
+    w.heartbeat(9, PeerState::Running, 0, "", t0 + 5s);
+    EXPECT_EQ(w.verdict(t0 + 5s), PeerWatch::Verdict::Restarted);
+  }
   {  // another instance after ours went silent: a restart, which ends the follower
     PeerWatch w("plant", t, t0);
     w.heartbeat(7, PeerState::Running, 24257, "", t0 + 1s);

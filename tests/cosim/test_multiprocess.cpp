@@ -300,7 +300,7 @@ std::string binary(const std::string& service) {
 
 /// Fixed index per case (with the pid it gives the DDS domain). Keep in sync with the TESTs.
 constexpr const char* kCases[] = {"Fig7UdpProfile", "Fig7From5", "Fig7From20", "Determinism",   "MissingParticipant", "SigTerm",
-                                  "TwoVehicles",    "Cli",       "Realtime",   "CycloneInterop", "CycloneCommand", "PlantKilled", "TwinPlant"};
+                                  "TwoVehicles",    "Cli",       "Realtime",   "CycloneInterop", "CycloneCommand", "PlantKilled", "TwinPlant", "PlantRestarted"};
 constexpr int kCaseCount = static_cast<int>(sizeof kCases / sizeof kCases[0]);
 static_assert(kCaseCount <= 14);
 
@@ -735,6 +735,33 @@ TEST_F(Cosim, PlantKilled) {
   const double took = seconds_since(t_kill);
   EXPECT_LT(took, 3.0 + 10.0) << "the followers took " << took << " s after the kill";
   std::cout << "plant killed: the followers exited 14 within " << fix(took, 2) << " s (sim.peer_timeout_s 3)" << std::endl;
+}
+
+TEST_F(Cosim, PlantRestarted) {
+  // kill -9 the plant and start a new one at once: the followers cannot join the new run half-way
+  // (their totals are the first run's), so they end with exit 14 naming the restart; the new plant
+  // learns it from their final heartbeats and stops (13) with their reason, not with a misleading
+  // "no step-0 input". sim.peer_timeout_s is 30 s, so only the restart can end them this soon.
+  std::string text = add_sim(fig7_config(5, 600), "peer_timeout_s", "30");
+  CosimRun r(domain_, prefix_, dir_, text);
+  ASSERT_NO_FATAL_FAILURE(start_full(r));
+  ASSERT_TRUE(r.obs().wait(60, [](auto& v, auto&) { return !v[1].plant.empty() && v[1].plant.back().step() >= 500; }))
+      << tail(r.proc("plant").log());
+  r.proc("plant").signal(SIGKILL);
+  int rc = -1;
+  ASSERT_NO_FATAL_FAILURE(r.wait_exit("plant", 10, &rc));
+  const auto t0 = Clock::now();
+  auto& again = r.start("plant", {}, std::nullopt, "plant_again");
+  for (const auto& s : kFollowers) {
+    ASSERT_NO_FATAL_FAILURE(r.wait_exit(s, 20, &rc));
+    EXPECT_EQ(rc, ecoflight::exit_code::kPlantLost) << s << ":\n" << tail(r.proc(s).log());
+    EXPECT_NE(r.proc(s).log().find("plant restarted"), std::string::npos) << s << ":\n" << tail(r.proc(s).log());
+  }
+  ASSERT_NO_FATAL_FAILURE(r.wait_exit("plant_again", 30, &rc));
+  EXPECT_EQ(rc, ecoflight::exit_code::kParticipantFailed) << tail(again.log());
+  EXPECT_NE(again.log().find("plant restarted"), std::string::npos) << tail(again.log());
+  std::cout << "plant restarted: followers out (14) and the new plant stopped (" << rc << ") within " << fix(seconds_since(t0), 2)
+            << " s" << std::endl;
 }
 
 TEST_F(Cosim, TwinPlant) {

@@ -179,15 +179,17 @@ struct Stats {
 /// ended, silent, or replaced by another instance. Pure: time is passed in.
 ///
 /// The first instance heard is the one followed. Heartbeats of another instance (another writer)
-/// are ignored while the followed one is alive: a second plant with the same vehicle id refuses
-/// to start by itself (PlantTwin). Once the followed one has gone silent, another instance is a
-/// restart, which a follower cannot join half-way (its totals belong to the first run).
+/// are ignored while the followed one keeps its heartbeat: a second plant with the same vehicle id
+/// refuses to start by itself (TwinCheck). Once the followed one has missed `restart_silence_s` of
+/// heartbeats, another instance is a restart, which a follower cannot join half-way (its totals
+/// belong to the first run).
 class PeerWatch {
  public:
   struct Timing {
     double silent_timeout_s = 10.0;   // a followed peer silent this long is lost
     double startup_timeout_s = 600.0; // no heartbeat at all within this long after start: lost
     std::string startup_key = "sim.peer_startup_timeout_s";  // named in the message
+    double restart_silence_s = 3.0;    // another instance after ours was silent this long: a restart (3 heartbeats)
   };
   enum class Verdict {
     Waiting,   // not heard yet, still within startup_timeout_s

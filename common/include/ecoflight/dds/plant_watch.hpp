@@ -32,8 +32,9 @@ inline lockstep::PeerState peer_state_of(int service_state) {
 
 class PlantWatch {
  public:
-  explicit PlantWatch(Participant& p, const SimConfig& sim = SimConfig{})
-      : watch_("plant", lockstep::PeerWatch::Timing{sim.peer_timeout_s, sim.peer_startup_timeout_s, "sim.peer_startup_timeout_s"}, lockstep::Clock::now()) {
+  explicit PlantWatch(Participant& p, const SimConfig& sim = SimConfig{}, double heartbeat_period_s = 1.0)
+      : watch_("plant", lockstep::PeerWatch::Timing{sim.peer_timeout_s, sim.peer_startup_timeout_s, "sim.peer_startup_timeout_s",
+                                                   3.0 * heartbeat_period_s}, lockstep::Clock::now()) {
     p.reader_with_info<ecoflight::ServiceStatusPubSubType>(
         topic::kStatus, QosClass::Latched,
         [this](const ecoflight::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo& info) {
