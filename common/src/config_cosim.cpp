@@ -57,7 +57,10 @@ void add_cosim(SchemaBuilder& b) {
   b.number("plant.cvode_atol", EF_FIELD(cosim.plant.cvode_atol), positive, "-", "CVODE absolute tolerance (every state and the energy)");
   b.number("plant.cvode_max_step_s", EF_FIELD(cosim.plant.cvode_max_step_s), non_negative, "s", "CVODE maximum internal step (0 = no limit)");
   b.number("plant.controller_rate_hz", EF_FIELD(cosim.plant.controller_rate_hz), Range{0.0, 10000.0, true, false}, "Hz", "Onboard flight controller rate (its period must be a multiple of sim.step_ns)");
-  b.number("plant.command_timeout_s", EF_FIELD(cosim.plant.command_timeout_s), positive, "s", "Without airspeed commands for this long (sim time) the plant falls back to hover");
+  b.number("plant.command_timeout_s", EF_FIELD(cosim.plant.command_timeout_s), positive, "s",
+           "Without airspeed commands for this long (sim time) the plant falls back from cruise to hover; it cruises again when they return");
+  b.number("plant.command_loss_descent_s", EF_FIELD(cosim.plant.command_loss_descent_s), non_negative, "s",
+           "Hovering for lost airspeed commands this much longer (sim time), the plant lands where it is (land mode); 0 = hover until they return");
   b.number("plant.land_touchdown_speed_mps", EF_FIELD(cosim.plant.land_touchdown_speed_mps), positive, "m/s",
            "Land mode: descent speed at the ground");
   b.number("plant.land_time_constant_s", EF_FIELD(cosim.plant.land_time_constant_s), positive, "s",

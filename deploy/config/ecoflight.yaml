@@ -86,7 +86,8 @@ plant:
   cvode_atol: 1e-08  # [-] CVODE absolute tolerance (every state and the energy)
   cvode_max_step_s: 0  # [s] CVODE maximum internal step (0 = no limit)
   controller_rate_hz: 100  # [Hz] Onboard flight controller rate (its period must be a multiple of sim.step_ns)
-  command_timeout_s: 1  # [s] Without airspeed commands for this long (sim time) the plant falls back to hover
+  command_timeout_s: 1  # [s] Without airspeed commands for this long (sim time) the plant falls back from cruise to hover; it cruises again when they return
+  command_loss_descent_s: 30  # [s] Hovering for lost airspeed commands this much longer (sim time), the plant lands where it is (land mode); 0 = hover until they return
   land_touchdown_speed_mps: 0.3  # [m/s] Land mode: descent speed at the ground
   land_time_constant_s: 2  # [s] Land mode: the descent speed is touchdown speed + height / this (slows towards the ground)
   land_max_descent_mps: 1.5  # [m/s] Land mode: descent speed cap

@@ -48,7 +48,8 @@ PlantCore::PlantCore(const Vehicle& vehicle, const CosimConfig& cfg)
       ctrl_every_(clock_.steps_per(1.0 / cfg.plant.controller_rate_hz, "plant.controller_rate_hz")),
       model_(QuadrotorModel::from(vehicle)),
       wind_(cfg.plant.wind),
-      command_timeout_ns_(s_to_ns(cfg.plant.command_timeout_s)) {
+      command_timeout_ns_(s_to_ns(cfg.plant.command_timeout_s)),
+      command_loss_descent_ns_(s_to_ns(cfg.plant.command_loss_descent_s)) {
   dyn_.drag = drag_from_string(cfg_.drag_model);
   dyn_.wind_mps = wind_.at(0.0);
   dyn_.ground_contact = cfg_.ground_contact;
@@ -135,7 +136,16 @@ void PlantCore::on_airspeed_command(double airspeed_mps, std::int64_t sim_time_n
     return;
   }
   airspeed_sp_ = airspeed_mps;
+  const std::int64_t silent_since = last_airspeed_cmd_ns_;
   last_airspeed_cmd_ns_ = std::max(last_airspeed_cmd_ns_, std::min(sim_time_ns, clock_.time_ns()));
+  if (command_loss_hold_ && mode_ == PlantMode::Hold && last_airspeed_cmd_ns_ > silent_since &&
+      clock_.time_ns() - last_airspeed_cmd_ns_ <= command_timeout_ns_) {
+    spdlog::info("plant: airspeed commands are back after {:.3f} s at step {}: cruise again at {} m/s", ns_to_s(last_airspeed_cmd_ns_ - silent_since),
+                 clock_.step(), airspeed_mps);
+    command_loss_hold_ = false;
+    enter(PlantMode::Cruise);
+    phase_ = PlantPhase::Cruise;
+  }
 }
 
 void PlantCore::on_mode_command(const ModeRequest& r) {
@@ -145,6 +155,7 @@ void PlantCore::on_mode_command(const ModeRequest& r) {
   }
   altitude_sp_ = r.altitude_m;
   phase_ = r.phase;
+  command_loss_hold_ = false;  // an explicit mode decides from here
   want_trajectory_ = r.mode == PlantMode::Trajectory;
   wanted_request_id_ = want_trajectory_ ? r.trajectory_request_id : 0;
   wanted_start_ns_ = want_trajectory_ ? r.trajectory_start_time_ns : -1;
@@ -218,6 +229,15 @@ void PlantCore::control() {
     ++timeout_fallbacks_;
     enter(PlantMode::Hold);
     phase_ = PlantPhase::Hover;
+    command_loss_hold_ = true;
+  }
+  if (command_loss_hold_ && mode_ == PlantMode::Hold && command_loss_descent_ns_ > 0 &&
+      now - last_airspeed_cmd_ns_ > command_timeout_ns_ + command_loss_descent_ns_) {
+    spdlog::warn("plant: still no airspeed command after {:.3f} s (plant.command_loss_descent_s = {}): landing where it is, at step {}",
+                 ns_to_s(now - last_airspeed_cmd_ns_), cfg_.command_loss_descent_s, clock_.step());
+    command_loss_hold_ = false;
+    enter(PlantMode::Land);
+    phase_ = PlantPhase::Landing;
   }
   ControlOutput out;
   switch (mode_) {

@@ -184,6 +184,8 @@ class PlantCore {
   QuadInput<double> last_u_ = QuadInput<double>::Zero();  // held over the step that just ended
   bool saturated_ = false;
   int timeout_fallbacks_ = 0;
+  bool command_loss_hold_ = false;          // hovering because airspeed commands stopped (cruise again when they return)
+  std::int64_t command_loss_descent_ns_ = 0;
 };
 
 }  // namespace ecoflight

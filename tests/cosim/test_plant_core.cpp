@@ -51,6 +51,36 @@ TEST(PlantCore, TracksAnAirspeedStepAtConstantAltitude) {
   EXPECT_EQ(s.airspeed_setpoint_mps, 12.0);
 }
 
+TEST(PlantCore, CommandsThatReturnAfterTheFallbackHandBackToCruiseALongerSilenceLands) {
+  Config c = cruise_config(10.0);
+  c.cosim.plant.command_timeout_s = 2.0;
+  c.cosim.plant.command_loss_descent_s = 20.0;
+  c.cosim.plant.ground_contact = true;
+  {
+    PlantCore p(Vehicle::from(c.params), c.cosim);
+    run(p, 5.0);  // silent: hover
+    ASSERT_EQ(p.mode(), PlantMode::Hold);
+    p.on_airspeed_command(11.0, p.clock().time_ns());  // back
+    EXPECT_EQ(p.mode(), PlantMode::Cruise);
+    EXPECT_EQ(p.sample().phase, PlantPhase::Cruise);
+    for (int i = 0; i < 40; ++i) {  // 20 s of commands at 2 Hz: it flies at the commanded speed
+      run(p, 0.5);
+      p.on_airspeed_command(11.0, p.clock().time_ns());
+    }
+    EXPECT_EQ(p.mode(), PlantMode::Cruise);
+    EXPECT_NEAR(p.sample().airspeed_mps, 11.0, 0.1);
+    EXPECT_EQ(p.timeout_fallbacks(), 1);
+  }
+  {
+    PlantCore p(Vehicle::from(c.params), c.cosim);
+    run(p, 2.0 + 20.0 + 0.1);  // silent past the timeout and the descent delay: land mode
+    EXPECT_EQ(p.mode(), PlantMode::Land);
+    run(p, 200.0);  // from 200 m: down, on the ground, motors idle
+    EXPECT_TRUE(p.sample().on_ground);
+    EXPECT_LT(p.sample().touchdown.vertical_speed_mps, 0.5);
+  }
+}
+
 TEST(PlantCore, WithoutCommandsHoldsLastAirspeedThenHovers) {
   Config c = cruise_config(10.0);
   c.cosim.plant.command_timeout_s = 2.0;

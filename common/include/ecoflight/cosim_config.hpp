@@ -66,6 +66,7 @@ struct PlantConfig {
   double cvode_max_step_s = 0.0;            // 0 = no limit
   double controller_rate_hz = 100.0;        // onboard flight controller rate
   double command_timeout_s = 1.0;           // no airspeed command this long: hover
+  double command_loss_descent_s = 30.0;     // after the hover, this much more silence: land where it is (0 = never)
   double land_touchdown_speed_mps = 0.3;    // land mode: descent speed at the ground
   double land_time_constant_s = 2.0;        // land mode: descent speed = touchdown + z / this
   double land_max_descent_mps = 1.5;        // land mode: descent speed cap
