@@ -835,11 +835,14 @@ TEST_F(Cosim, SigTerm) {
 
 TEST_F(Cosim, TwoVehicles) {
   // Two complete co-simulations (vehicles 1 from 5 m/s and 2 from 20 m/s) on one domain and prefix.
-  // Each plant's step 0 waits for all 5 PlantState readers (2 monitors, 2 recorders, the test).
-  // Vehicle 1 starts first and flies longer (30 s against 20 s): vehicle 2's plant then meets all
-  // five readers while vehicle 1's are still there (the followers of a plant leave when it ends,
-  // and discovery under a loaded parallel suite took seconds).
-  auto cfg = [](double v0, int duration_s) { return set_yaml(fig7_config(v0, duration_s), "startup_min_plant_readers", "5"); };
+  // Each plant's lockstep waits for its own recorder as well (`recorder` in sim.lockstep_wait_for),
+  // so each CSV starts at step 0 without counting readers on the shared topic: a count of 5 (2
+  // monitors, 2 recorders, the test) could not be met when vehicle 1's followers ended before
+  // vehicle 2's plant had discovered them (it failed so on a loaded machine).
+  auto cfg = [](double v0, int duration_s) {
+    return add_sim(set_yaml(fig7_config(v0, duration_s), "startup_min_plant_readers", "0"), "lockstep_wait_for",
+                   "energy_monitor,cruise_regulator,recorder");
+  };
   const std::map<std::uint32_t, std::uint64_t> final_step{{1u, 3000u}, {2u, 2000u}};
   CosimRun r(domain_, prefix_, dir_, cfg(5, 30));
   const fs::path cfg2 = r.dir() / "config2.yaml";
