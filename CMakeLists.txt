@@ -11,7 +11,7 @@ endif()
 
 option(ECOFLIGHT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ECOFLIGHT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
-option(ECOFLIGHT_WERROR "Treat compiler warnings as errors" OFF)
+option(ECOFLIGHT_WERROR "Treat compiler warnings as errors (our targets; -Wall -Wextra -Wpedantic -Wshadow -Wconversion)" ON)
 
 # Every dependency comes from Debian 12's packages (see README.md).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

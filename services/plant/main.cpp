@@ -240,15 +240,13 @@ int run(edds::ServiceContext& ctx) {
     std::lock_guard l(twin_mutex);
     refused = refusal;
   }
-  {  // not under twin_mutex: our own heartbeat reaches our own status reader on this thread
-    const std::string& refusal = refused;
-    if (!refusal.empty()) {
-      const std::string msg = "vehicle " + std::to_string(vid) + ": " + refusal + " (domain " + std::to_string(P.settings().domain_id) +
-                              ", prefix '" + P.settings().topic_prefix + "'; give this plant another dds.vehicle_id or ECOFLIGHT_TOPIC_PREFIX)";
-      spdlog::error("{}", msg);
-      ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, exit_code::kDuplicateVehicle);
-      return exit_code::kDuplicateVehicle;
-    }
+  // Not under twin_mutex: our own heartbeat reaches our own status reader on this thread.
+  if (!refused.empty()) {
+    const std::string msg = "vehicle " + std::to_string(vid) + ": " + refused + " (domain " + std::to_string(P.settings().domain_id) +
+                            ", prefix '" + P.settings().topic_prefix + "'; give this plant another dds.vehicle_id or ECOFLIGHT_TOPIC_PREFIX)";
+    spdlog::error("{}", msg);
+    ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, exit_code::kDuplicateVehicle);
+    return exit_code::kDuplicateVehicle;
   }
   const auto& st = loop.stats();
   const auto s = core.sample();
