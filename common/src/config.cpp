@@ -157,7 +157,7 @@ void check_steps(const std::string& key, double seconds, long step_ns, const std
   const double steps = seconds * 1e9 / static_cast<double>(step_ns);
   if (steps > kMaxSteps)
     throw ConfigError(key, what + " is " + format_double(steps) + " steps of sim.step_ns = " + std::to_string(step_ns) +
-                               " ns; at most 1000000000 steps (sim time is integer nanoseconds)");
+                               " ns; at most " + std::to_string(static_cast<long long>(kMaxSteps)) + " steps (sim time is integer nanoseconds)");
 }
 
 void check_rate(const std::string& key, double rate_hz, long step_ns) {

@@ -665,13 +665,12 @@ void MissionCore::plan_ready(const PlanReply& r, double wall_s, Output& out) {
     search_->tf_first = r.times_s.empty() ? search_->tf_first : r.times_s.back();
     return;
   }
-  const Search& sr2 = sr_used;
   flown_ = r;
-  flown_start_ns_ = sr2.start_ns;
-  const std::uint64_t start_step = lockstep_ ? s.step : sr2.step;
+  flown_start_ns_ = sr_used.start_ns;
+  const std::uint64_t start_step = lockstep_ ? s.step : sr_used.step;
   if (sr.purpose == Purpose::Takeoff) {
     report_.takeoff_plan = r;
-    report_.takeoff_plan_start_ns = sr2.start_ns;
+    report_.takeoff_plan_start_ns = sr_used.start_ns;
     report_.takeoff_policy_note = sr.note.empty() ? "take-off at the requested tf = " + num(sr.tf_first) + " s: feasible" : sr.note;
     report_.prediction.takeoff_ocp_J = r.energy_J;
     const auto& pr = report_.prediction;
@@ -682,18 +681,18 @@ void MissionCore::plan_ready(const PlanReply& r, double wall_s, Output& out) {
       return abort("energy prediction " + num(pr.paper_models_J(), 6) + " J exceeds the usable " + num(pr.usable_J, 6) +
                        " J (mission.energy_verdict = abort)",
                    out);
-    desired_ = mode(start_step, sr2.start_ns, kTrajectory, kPhaseTakeoff);
+    desired_ = mode(start_step, sr_used.start_ns, kTrajectory, kPhaseTakeoff);
     desired_.trajectory_request_id = r.request_id;
-    desired_.trajectory_start_time_ns = sr2.start_ns;
+    desired_.trajectory_start_time_ns = sr_used.start_ns;
     enter(Phase::Takeoff, s, "take-off plan " + std::to_string(r.request_id) + ": " + num(r.energy_J, 7) + " J over " + num(r.times_s.back()) + " s",
           out);
   } else {
     report_.landing_plan = r;
-    report_.landing_plan_start_ns = sr2.start_ns;
+    report_.landing_plan_start_ns = sr_used.start_ns;
     report_.landing_policy_note = sr.note.empty() ? "landing at the requested tf = " + num(sr.tf_first) + " s: feasible" : sr.note;
-    desired_ = mode(start_step, sr2.start_ns, kTrajectory, kPhaseLanding);
+    desired_ = mode(start_step, sr_used.start_ns, kTrajectory, kPhaseLanding);
     desired_.trajectory_request_id = r.request_id;
-    desired_.trajectory_start_time_ns = sr2.start_ns;
+    desired_.trajectory_start_time_ns = sr_used.start_ns;
     out.events.push_back("landing plan " + std::to_string(r.request_id) + ": " + num(r.energy_J, 7) + " J over " + num(r.times_s.back()) +
                          " s to the gate " + num(cfg_.mission.landing_gate_height_m) + " m over the pad");
     if (phase_ == Phase::Hold) enter(Phase::Landing, s, "landing plan ready", out);

@@ -323,10 +323,10 @@ class MissionCore {
   int aborted_code_ = 0;
   double realtime_lead_s_ = 0.0;           // current lead (doubles after a late reply)
   std::array<double, 2> hold_point_m_{};   // real time: where a late landing holds (x, y)
-  double tick_epm_J_ = 0.0;
+  double tick_epm_J_ = 0.0;                // EPM model over the cruise, from the ticks (timeline only)
   int mismatch_ticks_ = 0;                 // consecutive ticks the plant flew another mode than desired
-  int reasserts_ = 0;
-  bool landing_requested_ = false;                // EPM model over the cruise, from the ticks (timeline only)
+  int reasserts_ = 0;                      // desired modes re-sent (at most kMaxReasserts)
+  bool landing_requested_ = false;         // the landing search has been started
   Report report_;
 };
 

@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "ecoflight/dds/plant_watch.hpp"
 #include "ecoflight/dds/service.hpp"
 #include "ecoflight/exit_codes.hpp"
 #include "ecoflight/lockstep.hpp"
@@ -55,16 +56,6 @@ ecoflight::PlantState to_msg(const PlantSample& s, std::uint32_t vehicle) {
   m.touchdown_vertical_speed_mps(s.touchdown.vertical_speed_mps);
   m.touchdown_horizontal_speed_mps(s.touchdown.horizontal_speed_mps);
   return m;
-}
-
-lockstep::PeerState peer_state(ecoflight::ServiceState s) {
-  switch (s) {
-    case ecoflight::SERVICE_WAITING: return lockstep::PeerState::Busy;
-    case ecoflight::SERVICE_FINISHED: return lockstep::PeerState::Finished;
-    case ecoflight::SERVICE_ERROR:
-    case ecoflight::SERVICE_STOPPED: return lockstep::PeerState::Failed;
-    default: return lockstep::PeerState::Running;
-  }
 }
 
 int run(edds::ServiceContext& ctx) {
@@ -203,13 +194,13 @@ int run(edds::ServiceContext& ctx) {
         if (service == "plant") {
           std::lock_guard l(twin_mutex);
           const bool seen_before = twin.twin_seen();
-          twin.heartbeat(edds::writer_instance(info), s.started_wall_time_ns(), peer_state(s.state()), lockstep::Clock::now());
-          if (!seen_before && twin.twin_seen() && edds::writer_instance(info) != P.instance())
+          twin.heartbeat(edds::writer_instance(info), s.started_wall_time_ns(), edds::peer_state_of(static_cast<int>(s.state()), true), lockstep::Clock::now());
+          if (!seen_before && twin.twin_seen())
             spdlog::warn("another plant with vehicle id {} appeared on this domain and prefix (at its step {})", vid, s.step());
           return;
         }
         if (!loop.watches(service)) return;
-        loop.heartbeat(service, peer_state(s.state()), s.detail().to_string());
+        loop.heartbeat(service, edds::peer_state_of(static_cast<int>(s.state()), true), s.detail().to_string());
       },
       16);
   auto must_stop = [&] {

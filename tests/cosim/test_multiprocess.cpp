@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "text.hpp"
 #include "ecoflight/exit_codes.hpp"
 #include "ecoflight/dds/participant.hpp"
 
@@ -57,8 +58,10 @@ constexpr int kExitLockstepTimeout = 11;
 
 using test_support::Process;
 using test_support::read_file;
-
-std::string tail(const std::string& s, std::size_t n = 3000) { return s.size() <= n ? s : "..." + s.substr(s.size() - n); }
+using test_support::add_sim;
+using test_support::lines_with;
+using test_support::set_yaml;
+using test_support::tail;
 
 void write_file(const fs::path& p, const std::string& text) {
   std::ofstream f(p);
@@ -75,16 +78,6 @@ std::string fix(double v, int digits) {
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// `key: ...` (the rest of every such line) -> `key: value`, like re.sub(r"key: .*", ...).
-std::string set_yaml(const std::string& text, const std::string& key, const std::string& value) {
-  return std::regex_replace(text, std::regex(key + ": .*"), key + ": " + value);
-}
-/// Adds `key: value` as the first entry of the `sim:` section.
-std::string add_sim(const std::string& text, const std::string& key, const std::string& value) {
-  const auto pos = text.find("sim:\n");
-  if (pos == std::string::npos) return text + "\nsim:\n  " + key + ": " + value + "\n";
-  return text.substr(0, pos) + "sim:\n  " + key + ": " + value + "\n" + text.substr(pos + 5);
-}
 std::string replace_all(std::string text, const std::string& from, const std::string& to) {
   for (auto pos = text.find(from); pos != std::string::npos; pos = text.find(from, pos + to.size())) text.replace(pos, from.size(), to);
   return text;
@@ -139,14 +132,6 @@ Csv read_csv(const fs::path& p) {
     c.rows.push_back(split(line));
   }
   return c;
-}
-
-std::vector<std::string> lines_with(const std::string& text, const std::string& needle) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);)
-    if (l.find(needle) != std::string::npos) out.push_back(l);
-  return out;
 }
 
 // ------------------------------------------------------------------------------------ processes

@@ -59,7 +59,7 @@ line=$(grep -h '^touchdown:' "$WORK/kube/logs/mission.out" 2>/dev/null) || die "
 echo "$line"
 awk -v l="$line" 'BEGIN { split(l, f, " "); exit !(f[2] + 0 <= 0.5 && f[7] + 0 <= 0.5) }' || die "stdout: $line"
 
-# Exit codes of every container, as kube-play.sh saw them.
+# Every service left its log (their exit codes were checked by kube-play.sh: exit 0 above means all 0).
 for svc in plant energy_monitor cruise_regulator mission trajectory_optimizer; do
   [ -f "$WORK/kube/logs/$svc.log" ] || die "no log of $svc"
 done

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "text.hpp"
 #include "ecoflight/dds/participant.hpp"
 #include "ecoflight/exit_codes.hpp"
 #include "offline_mission.hpp"
@@ -30,6 +31,7 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using test_support::Process;
 using test_support::read_file;
+using test_support::tail;
 
 std::map<std::string, std::string> read_summary(const fs::path& p) {
   std::map<std::string, std::string> m;
@@ -42,8 +44,6 @@ std::map<std::string, std::string> read_summary(const fs::path& p) {
   }
   return m;
 }
-
-std::string tail(const std::string& s, std::size_t n = 2500) { return s.size() <= n ? s : "..." + s.substr(s.size() - n); }
 
 /// One mission: its directory, config, DDS domain and prefix, and the service processes.
 class MissionRun {

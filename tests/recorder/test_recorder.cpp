@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "text.hpp"
 #include "ecoflight/dds/participant.hpp"
 
 namespace ecoflight {
@@ -31,18 +32,11 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using test_support::Process;
 using test_support::read_file;
+using test_support::add_sim;
+using test_support::lines_with;
+using test_support::set_yaml;
+using test_support::tail;
 
-std::string tail(const std::string& s, std::size_t n = 3000) { return s.size() <= n ? s : "..." + s.substr(s.size() - n); }
-
-std::string set_yaml(const std::string& text, const std::string& key, const std::string& value) {
-  return std::regex_replace(text, std::regex(key + ": .*"), key + ": " + value);
-}
-/// Adds `key: value` as the first entry of the `sim:` section.
-std::string add_sim(const std::string& text, const std::string& key, const std::string& value) {
-  const auto pos = text.find("sim:\n");
-  if (pos == std::string::npos) return text + "\nsim:\n  " + key + ": " + value + "\n";
-  return text.substr(0, pos) + "sim:\n  " + key + ": " + value + "\n" + text.substr(pos + 5);
-}
 /// deploy/config/cosim_fig7.yaml (lockstep) with another duration, real time at `speed` when > 0.
 std::string config(int duration_s, double speed = 0) {
   std::string text = read_file(ECOFLIGHT_FIG7_CONFIG);
@@ -124,14 +118,6 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> holes(const std::vector<std
     expected = s + 1;
   }
   if (expected <= final_step) out.emplace_back(expected, final_step);
-  return out;
-}
-
-std::vector<std::string> lines_with(const std::string& text, const std::string& needle) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);)
-    if (l.find(needle) != std::string::npos) out.push_back(l);
   return out;
 }
 

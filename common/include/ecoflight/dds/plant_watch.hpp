@@ -19,14 +19,16 @@
 
 namespace ecoflight::dds {
 
-inline lockstep::PeerState peer_state_of(int service_state) {
+/// What a ServiceStatus state says about its service. STOPPED (a signal) is a normal end for the
+/// plant's followers, but a failure for a participant the plant's lockstep waits for (it left the
+/// run early): `stopped_is_failure` decides.
+inline lockstep::PeerState peer_state_of(int service_state, bool stopped_is_failure = false) {
   switch (service_state) {
-    case ecoflight::SERVICE_RUNNING: return lockstep::PeerState::Running;
     case ecoflight::SERVICE_WAITING: return lockstep::PeerState::Busy;
-    case ecoflight::SERVICE_FINISHED:
-    case ecoflight::SERVICE_STOPPED: return lockstep::PeerState::Finished;
+    case ecoflight::SERVICE_FINISHED: return lockstep::PeerState::Finished;
+    case ecoflight::SERVICE_STOPPED: return stopped_is_failure ? lockstep::PeerState::Failed : lockstep::PeerState::Finished;
     case ecoflight::SERVICE_ERROR: return lockstep::PeerState::Failed;
-    default: return lockstep::PeerState::Unknown;
+    default: return lockstep::PeerState::Running;  // STARTING, RUNNING
   }
 }
 
