@@ -21,6 +21,7 @@ set_target_properties(ecoflight_physics PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(TARGET ecoflight_idl)
   add_library(ecoflight_dds
     src/dds/participant.cpp
+    src/dds/fault_transport.cpp
     src/dds/runtime.cpp
     src/dds/service.cpp
   )

@@ -1,5 +1,7 @@
 #include "ecoflight/dds/participant.hpp"
 
+#include "ecoflight/dds/fault_transport.hpp"
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
@@ -88,6 +90,7 @@ Settings resolve_settings(const DdsConfig& dds) {
       throw DdsError("environment variable ECOFLIGHT_LOG_LEVEL='" + level + "' is not one of trace, debug, info, warn, error, off");
     s.log_level = level;
   }
+  (void)network_faults_from_env();  // ECOFLIGHT_NET_*: checked here (exit 3), applied per participant
   return s;
 }
 
@@ -114,6 +117,7 @@ Participant::Participant(const Settings& settings, const std::string& name) : se
   factory->load_profiles();
   fdds::DomainParticipantQos pq = factory->get_default_participant_qos();
   pq.name(name);
+  apply_network_faults(pq, network_faults_from_env(), name);  // test faults: docs/reliability.md
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(settings_.domain_id), pq);
   if (!participant_) throw DdsError("cannot create a DDS participant on domain " + std::to_string(settings_.domain_id));
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
