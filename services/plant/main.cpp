@@ -70,9 +70,14 @@ int run(edds::ServiceContext& ctx) {
   // wait for it every step, only where its output is consumed (the regulator's ticks).
   auto state_writer = ctx.participant.writer<ecoflight::PlantStatePubSubType>(
       edds::topic::kPlantState, sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry);
+  // A lockstep re-send repeats the step's state as first published: a command applied while
+  // waiting (airspeed setpoint, mode) shows from the next step on, so every copy of step k is the
+  // same and a follower that lost the first one records what a fault-free run records.
+  std::optional<ecoflight::PlantState> published;
   auto publish = [&] {
-    auto msg = to_msg(core.sample(), vid);
-    if (!state_writer.write(msg)) spdlog::warn("DDS refused plant state of step {}", msg.step());
+    const auto sample = core.sample();
+    if (!published || published->step() != sample.step) published = to_msg(sample, vid);
+    if (!state_writer.write(*published)) spdlog::warn("DDS refused plant state of step {}", published->step());
   };
   // Step 0 may also wait for passive subscribers (the recorder), so they see the whole run. Once
   // that many have matched the condition holds (a reader leaving later, e.g. another vehicle's
