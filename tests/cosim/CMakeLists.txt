@@ -64,3 +64,28 @@ set_tests_properties(cosim_cyclone_interop cosim_cyclone_command PROPERTIES TIME
 # participant reusing a dead one's port can receive nothing: docs/reliability.md).
 set_tests_properties(cosim_plant_killed cosim_plant_restarted PROPERTIES
                      ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
+
+# Network faults (issue 9 §2, test_network_faults.cpp): the services with the fault transport
+# (ECOFLIGHT_NET_*), each case against a fault-free run of the same config at the same time.
+add_executable(ecoflight_network_fault_tests test_network_faults.cpp)
+target_link_libraries(ecoflight_network_fault_tests PRIVATE ecoflight::dds ecoflight_strict_gtest_main ecoflight_warnings)
+add_dependencies(ecoflight_network_fault_tests ${COSIM_SERVICES})
+target_compile_definitions(ecoflight_network_fault_tests PRIVATE
+  ECOFLIGHT_PLANT_BIN="$<TARGET_FILE:ecoflight-plant>"
+  ECOFLIGHT_ENERGY_MONITOR_BIN="$<TARGET_FILE:ecoflight-energy-monitor>"
+  ECOFLIGHT_CRUISE_REGULATOR_BIN="$<TARGET_FILE:ecoflight-cruise-regulator>"
+  ECOFLIGHT_RECORDER_BIN="$<TARGET_FILE:ecoflight-recorder>"
+  ECOFLIGHT_FIG7_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/cosim_fig7.yaml"
+  ECOFLIGHT_COSIM_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/runs")
+set(NET_FAULT_CASES
+  net_loss10_lockstep:NetFaults.Loss10Lockstep net_jitter50_lockstep:NetFaults.Jitter50Lockstep
+  net_loss_jitter_lockstep:NetFaults.LossAndJitterLockstep net_loss_jitter_realtime:NetFaults.LossAndJitterRealtime
+  net_bad_values:NetFaults.BadValuesAreConfigErrors net_classify:FaultTransport.TellsUserTrafficFromDiscovery)
+foreach(entry ${NET_FAULT_CASES})
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 name)
+  list(GET entry 1 gtest_case)
+  add_test(NAME ${name} COMMAND ecoflight_network_fault_tests --gtest_filter=${gtest_case})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "cosim;multiprocess;netfaults" RESOURCE_LOCK cosim_cpu)
+endforeach()
+set_tests_properties(net_bad_values net_classify PROPERTIES TIMEOUT 120 LABELS "cosim;netfaults")
