@@ -307,7 +307,7 @@ TEST_F(NetFaults, Jitter50Lockstep) {
 TEST_F(NetFaults, LossAndJitterLockstep) {
   // Both, with the liveness timeouts cut well below their defaults (5 s, 5 s, 10 s): a step waits
   // at most 2 s, a heartbeat (every dds.heartbeat_period_s = 1 s) may be 2 s old. The faults do
-  // not come near them (the slowest step measured 0.60 s), so the defaults need no change.
+  // not come near them (the slowest step measured 0.63 s), so the defaults need no change.
   lockstep_case({{"ECOFLIGHT_NET_DROP_PERCENT", "10"}, {"ECOFLIGHT_NET_JITTER_MS", "50"}, {"ECOFLIGHT_NET_SEED", "7"}}, 10, 50, 3,
                 {{"lockstep_timeout_s", "2"}, {"liveliness_timeout_s", "2"}, {"peer_timeout_s", "2"}});
 }
