@@ -11,6 +11,8 @@ endif()
 
 option(ECOFLIGHT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ECOFLIGHT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(ECOFLIGHT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++ only; see scripts/fuzz.sh)" OFF)
+set(ECOFLIGHT_SANITIZE "" CACHE STRING "Sanitizers for every target and link: 'address,undefined' or 'thread' (empty: none; see scripts/sanitize.sh)")
 option(ECOFLIGHT_WERROR "Treat compiler warnings as errors (our targets; -Wall -Wextra -Wpedantic -Wshadow -Wconversion)" ON)
 
 # Every dependency comes from Debian 12's packages (see README.md).
@@ -19,6 +21,31 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+
+# Sanitizers (docs/reliability.md, "Sanitizers"): on every target of this build, the generated DDS
+# types included; the third-party libraries are not instrumented (tests/sanitizers/*.supp).
+if(ECOFLIGHT_SANITIZE)
+  if(NOT ECOFLIGHT_SANITIZE MATCHES "^(address,undefined|address|undefined|thread)$")
+    message(FATAL_ERROR "ECOFLIGHT_SANITIZE='${ECOFLIGHT_SANITIZE}': expected address,undefined or thread")
+  endif()
+  add_compile_options(-fsanitize=${ECOFLIGHT_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${ECOFLIGHT_SANITIZE})
+  if(ECOFLIGHT_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)  # a UB finding fails the test
+  endif()
+endif()
+# libFuzzer (tests/fuzz): the code under test carries coverage instrumentation, with ASan and UBSan.
+if(ECOFLIGHT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ECOFLIGHT_FUZZ needs clang++ (libFuzzer), got ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER}: "
+                        "configure a separate build with -DCMAKE_CXX_COMPILER=clang++ (scripts/fuzz.sh does)")
+  endif()
+  if(ECOFLIGHT_SANITIZE)
+    message(FATAL_ERROR "ECOFLIGHT_FUZZ brings its own sanitizers (address,undefined): leave ECOFLIGHT_SANITIZE empty")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_library(ecoflight_warnings INTERFACE)
 target_compile_options(ecoflight_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion

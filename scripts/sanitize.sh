@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Sanitizer builds (docs/reliability.md, "Sanitizers"): configures the CMake preset (asan:
+# AddressSanitizer + UndefinedBehaviorSanitizer in build-asan/; tsan: ThreadSanitizer in
+# build-tsan/), builds it and runs ctest with the options and suppressions of tests/sanitizers/.
+# A finding fails its test (halt_on_error). The rest of the arguments go to ctest, e.g.
+#   scripts/sanitize.sh asan -L unit            # the unit tests only
+#   scripts/sanitize.sh tsan -R 'PlantCore|Lockstep'
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+KIND=${1:-}
+case "$KIND" in
+  asan | tsan) shift ;;
+  *) echo "usage: $0 asan|tsan [ctest arguments]" >&2; exit 2 ;;
+esac
+SUPP="$ROOT/tests/sanitizers"
+BUILD="$ROOT/build-$KIND"
+JOBS=${ECOFLIGHT_JOBS:-2}
+
+t0=$(date +%s)
+mkdir -p "$BUILD"
+(cd "$ROOT" && cmake --preset "$KIND" >"$BUILD/configure.log" 2>&1) || { cat "$BUILD/configure.log" >&2; exit 1; }
+# ECOFLIGHT_SANITIZE_TARGETS: build only these (and what they need), e.g. for a CI subset.
+ninja -C "$BUILD" -j "$JOBS" ${ECOFLIGHT_SANITIZE_TARGETS:-}
+echo "sanitize: $KIND build $(($(date +%s) - t0)) s" >&2
+
+# Options for every process the tests start (the services inherit the environment).
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$SUPP/ubsan.supp"
+if [ "$KIND" = asan ]; then
+  # detect_leaks: LeakSanitizer at exit; lsan.supp lists third-party leaks.
+  export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:print_suppressions=0"
+  export LSAN_OPTIONS="suppressions=$SUPP/lsan.supp:print_suppressions=0"
+else
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=$SUPP/tsan.supp:print_suppressions=0"
+fi
+t1=$(date +%s)
+cd "$BUILD"
+set +e
+ctest --output-on-failure --parallel "$JOBS" --timeout 1800 "$@"
+rc=$?
+set -e
+echo "sanitize: $KIND ctest $(($(date +%s) - t1)) s (exit $rc)" >&2
+exit $rc

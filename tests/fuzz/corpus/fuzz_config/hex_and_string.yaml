@@ -1,0 +1,2 @@
+version: "1"
+drone: {body: {mass_kg: 0x10}}

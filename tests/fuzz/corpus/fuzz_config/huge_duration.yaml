@@ -1,0 +1,3 @@
+version: 1
+sim:
+  duration_s: 1e8

@@ -1,0 +1,3 @@
+version: 1
+plant:
+  no_such_key: 3
