@@ -39,3 +39,10 @@ if(ECOFLIGHT_FUZZ)
   add_dependencies(ecoflight_fuzz_all ${ECOFLIGHT_FUZZ_TARGETS})
 endif()
 
+
+# Regression tests of the fuzzers' findings (one per finding).
+add_executable(ecoflight_fuzz_findings_tests test_fuzz_findings.cpp)
+target_link_libraries(ecoflight_fuzz_findings_tests PRIVATE ecoflight_trajopt_service CLI11::CLI11
+                      GTest::gtest_main ecoflight_warnings)
+target_include_directories(ecoflight_fuzz_findings_tests PRIVATE ${PROJECT_SOURCE_DIR}/services/trajectory_optimizer/src)
+gtest_discover_tests(ecoflight_fuzz_findings_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS "fuzz;unit")

@@ -64,6 +64,18 @@ inline bool make_problem(const ProblemFlags& f, int default_nodes, Problem& prob
       return false;
     }
     if (!parse_state_list(f.x0, problem.x0, err) || !parse_state_list(f.xf, problem.xf, err)) return false;
+    // parse_state_list reads "free"/"nan" as NaN and std::stod reads "inf": the initial state is
+    // fixed and finite, a final entry finite or free (found by tests/fuzz/fuzz_problem_flags).
+    for (int i = 0; i < sx::kSize; ++i) {
+      if (!std::isfinite(problem.x0[i])) {
+        err = "--x0 entry " + std::to_string(i + 1) + " is not a finite number (only --xf entries may be 'free')";
+        return false;
+      }
+      if (std::isinf(problem.xf[i])) {
+        err = "--xf entry " + std::to_string(i + 1) + " is infinite (a number, or 'free')";
+        return false;
+      }
+    }
     problem.landing_incentive = false;
   }
   problem.tf_s = f.tf_s;
