@@ -130,9 +130,9 @@ std::optional<std::uint64_t> PlantCore::awaited_trajectory() const {
 }
 
 void PlantCore::on_airspeed_command(double airspeed_mps, std::int64_t sim_time_ns) {
-  if (!std::isfinite(airspeed_mps) || airspeed_mps < 0.0) {
-    spdlog::warn("plant: ignoring airspeed command {} m/s (sim time {} ns): not a finite non-negative speed", airspeed_mps,
-                 sim_time_ns);
+  if (!std::isfinite(airspeed_mps) || airspeed_mps < 0.0 || airspeed_mps > kMaxAirspeedCommand_mps) {
+    spdlog::warn("plant: ignoring airspeed command {} m/s (sim time {} ns): not a finite speed in [0, {}] m/s", airspeed_mps,
+                 sim_time_ns, kMaxAirspeedCommand_mps);
     return;
   }
   airspeed_sp_ = airspeed_mps;
@@ -151,6 +151,10 @@ void PlantCore::on_airspeed_command(double airspeed_mps, std::int64_t sim_time_n
 void PlantCore::on_mode_command(const ModeRequest& r) {
   if (!std::isfinite(r.altitude_m) || !std::isfinite(r.heading_rad) || !std::isfinite(r.airspeed_mps)) {
     spdlog::warn("plant: ignoring mode command with non-finite set-points");
+    return;
+  }
+  if (r.mode == PlantMode::Cruise && !(r.airspeed_mps >= 0.0 && r.airspeed_mps <= kMaxAirspeedCommand_mps)) {
+    spdlog::warn("plant: ignoring cruise mode command at {} m/s: not in [0, {}] m/s", r.airspeed_mps, kMaxAirspeedCommand_mps);
     return;
   }
   altitude_sp_ = r.altitude_m;

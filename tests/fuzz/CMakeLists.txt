@@ -15,7 +15,7 @@ function(ecoflight_fuzz_libs target)
   elseif(target STREQUAL "fuzz_trajectory_request")
     target_link_libraries(${ARGV1} PRIVATE ecoflight_trajopt_service)
   elseif(target STREQUAL "fuzz_problem_flags")
-    target_link_libraries(${ARGV1} PRIVATE ecoflight_trajopt_service CLI11::CLI11)
+    target_link_libraries(${ARGV1} PRIVATE ecoflight_plant_core ecoflight_trajopt_service CLI11::CLI11)
     target_include_directories(${ARGV1} PRIVATE ${PROJECT_SOURCE_DIR}/services/trajectory_optimizer/src)
   elseif(target STREQUAL "fuzz_plant_commands")
     target_link_libraries(${ARGV1} PRIVATE ecoflight_plant_core)
@@ -42,7 +42,7 @@ endif()
 
 # Regression tests of the fuzzers' findings (one per finding).
 add_executable(ecoflight_fuzz_findings_tests test_fuzz_findings.cpp)
-target_link_libraries(ecoflight_fuzz_findings_tests PRIVATE ecoflight_trajopt_service CLI11::CLI11
+target_link_libraries(ecoflight_fuzz_findings_tests PRIVATE ecoflight_plant_core ecoflight_trajopt_service CLI11::CLI11
                       GTest::gtest_main ecoflight_warnings)
 target_include_directories(ecoflight_fuzz_findings_tests PRIVATE ${PROJECT_SOURCE_DIR}/services/trajectory_optimizer/src)
 gtest_discover_tests(ecoflight_fuzz_findings_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS "fuzz;unit")

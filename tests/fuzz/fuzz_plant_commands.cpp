@@ -5,8 +5,8 @@
 // The enums stay in range here: main.cpp drops out-of-range modes and phases before the core
 // (the over-the-wire test, tests/fuzz/wire_fuzz_publisher.cpp, sends those).
 // Invariants:
-//  - a command with a non-finite or negative set-point is refused with a warning and changes
-//    nothing (mode, airspeed set-point);
+//  - a command with a non-finite set-point, or an airspeed outside [0, 40] m/s, is refused with a
+//    warning and changes nothing (mode, airspeed set-point);
 //  - a reference is accepted or refused with std::invalid_argument, and one with a non-finite time,
 //    state or control is refused;
 //  - step() never fails: the state stays finite whatever was commanded, and the sample is finite.
@@ -97,7 +97,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 0: {
         const double v = in.number(10.0);
         plant.on_airspeed_command(v, in.integer(plant.clock().time_ns()));  // stale, current, future, extreme
-        if (!std::isfinite(v) || v < 0.0) {
+        if (!std::isfinite(v) || v < 0.0 || v > PlantCore::kMaxAirspeedCommand_mps) {
           FUZZ_CHECK(warn.warnings > warned, "airspeed command %g refused without a warning", v);
           FUZZ_CHECK(plant.sample().airspeed_setpoint_mps == sp_before, "refused airspeed command %g changed the set-point", v);
         }
@@ -106,7 +106,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 1: {
         const ModeRequest r = mode_request(in);
         plant.on_mode_command(r);
-        if (!std::isfinite(r.altitude_m) || !std::isfinite(r.heading_rad) || !std::isfinite(r.airspeed_mps)) {
+        if (!std::isfinite(r.altitude_m) || !std::isfinite(r.heading_rad) || !std::isfinite(r.airspeed_mps) ||
+            (r.mode == PlantMode::Cruise && !(r.airspeed_mps >= 0.0 && r.airspeed_mps <= PlantCore::kMaxAirspeedCommand_mps))) {
           FUZZ_CHECK(warn.warnings > warned, "mode command with non-finite set-points refused without a warning");
           FUZZ_CHECK(plant.mode() == mode_before, "refused mode command changed the mode");
         }

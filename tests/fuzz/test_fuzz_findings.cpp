@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "ecoflight/config.hpp"
+#include "plant_core.hpp"
 #include "problem_flags.hpp"
 
 namespace ecoflight {
@@ -34,6 +35,37 @@ TEST(FuzzFindings, PlannerX0MustBeFiniteAndXfFiniteOrFree) {
   f.xf = "free,0,0,0,0,0,0,0,0,0,0,0,0,0,0,nan";  // free final entries stay allowed
   ASSERT_TRUE(trajopt::make_problem(f, 50, p, err)) << err;
   EXPECT_TRUE(std::isnan(p.xf[0]) && std::isnan(p.xf[15]));
+}
+
+Config plant_config() {
+  Config c = default_config();
+  c.cosim.plant.initial_airspeed_mps = 10.0;
+  return c;
+}
+
+// fuzz_plant_commands: an airspeed command of 1e300 m/s was taken as the set-point and the next
+// step failed in CVODE (the plant would exit 12); the same through a cruise ModeCommand.
+TEST(FuzzFindings, PlantRefusesAbsurdAirspeedsAndKeepsFlying) {
+  const Config c = plant_config();
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  ASSERT_EQ(p.mode(), PlantMode::Cruise);
+  p.on_airspeed_command(1e300, p.clock().time_ns());
+  p.on_airspeed_command(PlantCore::kMaxAirspeedCommand_mps + 1.0, p.clock().time_ns());
+  EXPECT_EQ(p.sample().airspeed_setpoint_mps, 10.0);
+  ModeRequest cruise;
+  cruise.mode = PlantMode::Cruise;
+  cruise.phase = PlantPhase::Cruise;
+  cruise.altitude_m = 200.0;
+  cruise.airspeed_mps = 1e300;
+  p.on_mode_command(cruise);
+  EXPECT_EQ(p.sample().airspeed_setpoint_mps, 10.0);
+  for (int i = 0; i < 100; ++i) {
+    p.on_airspeed_command(10.0, p.clock().time_ns());
+    ASSERT_NO_THROW(p.step()) << "step " << i;
+  }
+  EXPECT_NEAR(p.sample().airspeed_mps, 10.0, 0.05);
+  p.on_airspeed_command(PlantCore::kMaxAirspeedCommand_mps, p.clock().time_ns());  // the bound itself is a command
+  EXPECT_EQ(p.sample().airspeed_setpoint_mps, PlantCore::kMaxAirspeedCommand_mps);
 }
 
 }  // namespace
