@@ -214,6 +214,12 @@ void PlantCore::on_trajectory(TrajectoryReference ref) {
                                 std::to_string(ref.controls.size()) + ")");
   for (std::size_t i = 1; i < n; ++i)
     if (!(ref.times_s[i] > ref.times_s[i - 1])) throw std::invalid_argument("trajectory node times must increase");
+  // A NaN or inf state or control, tracked, made the next step fail (found by tests/fuzz).
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool finite = std::isfinite(ref.times_s[i]) && std::all_of(ref.states[i].begin(), ref.states[i].end(), [](double v) { return std::isfinite(v); }) &&
+                        std::all_of(ref.controls[i].begin(), ref.controls[i].end(), [](double v) { return std::isfinite(v); });
+    if (!finite) throw std::invalid_argument("trajectory node " + std::to_string(i) + " has a non-finite time, state or control");
+  }
   const std::uint64_t id = ref.request_id;
   for (auto it = refs_.begin(); it != refs_.end();)  // a repeat (e.g. a latched re-delivery) replaces
     it = (id != 0 && it->request_id == id) ? refs_.erase(it) : std::next(it);

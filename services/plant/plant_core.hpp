@@ -118,7 +118,7 @@ class PlantCore {
   /// now on when trajectory mode is wanted for it (initial mode `trajectory`, or a ModeRequest
   /// naming its request id or 0, possibly before the reference arrived). A reference alone never
   /// takes the vehicle out of another mode (a latched old reply must not). Throws
-  /// std::invalid_argument for an inconsistent reference (sizes, non-increasing times).
+  /// std::invalid_argument for an inconsistent reference (sizes, non-increasing times, a non-finite value).
   void on_trajectory(TrajectoryReference ref);
   /// Trajectory mode was requested for this request id, but its reference has not arrived: the
   /// vehicle holds meanwhile (lockstep: the plant does not advance until it is there).

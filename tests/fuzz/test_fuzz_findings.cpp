@@ -68,5 +68,39 @@ TEST(FuzzFindings, PlantRefusesAbsurdAirspeedsAndKeepsFlying) {
   EXPECT_EQ(p.sample().airspeed_setpoint_mps, PlantCore::kMaxAirspeedCommand_mps);
 }
 
+// fuzz_plant_commands: a reference with a NaN (or inf) state, control or time was stored, and
+// tracking it made the state non-finite at the next step (the plant would exit 12).
+TEST(FuzzFindings, PlantRefusesReferencesWithNonFiniteNodes) {
+  const Config c = plant_config();
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  auto reference = [&](std::uint64_t id) {
+    TrajectoryReference r;
+    r.request_id = id;
+    for (int i = 0; i < 5; ++i) {
+      r.times_s.push_back(0.1 * i);
+      r.states.push_back(p.sample().x);
+      r.controls.push_back({0.0, 0.0, 0.0, 0.0});
+    }
+    return r;
+  };
+  auto bad_state = reference(1);
+  bad_state.states[2][sx::Z] = kNaN;
+  EXPECT_THROW(p.on_trajectory(bad_state), std::invalid_argument);
+  auto bad_control = reference(2);
+  bad_control.controls[4][0] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(p.on_trajectory(bad_control), std::invalid_argument);
+  auto bad_time = reference(3);
+  bad_time.times_s[4] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(p.on_trajectory(bad_time), std::invalid_argument);
+  ModeRequest track;
+  track.mode = PlantMode::Trajectory;
+  track.phase = PlantPhase::Landing;
+  track.trajectory_request_id = 1;
+  p.on_mode_command(track);
+  EXPECT_NE(p.mode(), PlantMode::Trajectory) << "a refused reference is tracked";
+  for (int i = 0; i < 50; ++i) ASSERT_NO_THROW(p.step()) << "step " << i;
+  ASSERT_NO_THROW(p.on_trajectory(reference(4)));  // a finite one is still taken
+}
+
 }  // namespace
 }  // namespace ecoflight
