@@ -8,11 +8,9 @@ namespace ecoflight {
 
 namespace {
 constexpr double kDirectionThrust = 0.3;  // fraction of the weight (see allocate)
-double wrap_pi(double a) {
-  while (a > std::numbers::pi) a -= 2.0 * std::numbers::pi;
-  while (a < -std::numbers::pi) a += 2.0 * std::numbers::pi;
-  return a;
-}
+// In [-pi, pi]. Subtracting 2 pi in a loop never ended for a heading of 1e300 rad: one such
+// ModeCommand hung the plant (found by tests/fuzz/fuzz_plant_commands).
+double wrap_pi(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 }  // namespace
 
 FlightController::FlightController(const QuadrotorModel& model, const DynamicsOptions& dyn, double max_speed_radps,

@@ -102,5 +102,24 @@ TEST(FuzzFindings, PlantRefusesReferencesWithNonFiniteNodes) {
   ASSERT_NO_THROW(p.on_trajectory(reference(4)));  // a finite one is still taken
 }
 
+// fuzz_plant_commands: the controller wrapped a heading error into [-pi, pi] by subtracting 2 pi
+// in a loop, which never ended for a cruise heading of 1e300 rad: the plant hung in step().
+TEST(FuzzFindings, AnAbsurdHeadingDoesNotHangTheController) {
+  const Config c = plant_config();
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  ModeRequest cruise;
+  cruise.mode = PlantMode::Cruise;
+  cruise.phase = PlantPhase::Cruise;
+  cruise.altitude_m = 200.0;
+  cruise.airspeed_mps = 10.0;
+  cruise.heading_rad = 1e300;
+  p.on_mode_command(cruise);
+  for (int i = 0; i < 20; ++i) {
+    p.on_airspeed_command(10.0, p.clock().time_ns());
+    ASSERT_NO_THROW(p.step());
+  }
+  for (double v : p.sample().x) EXPECT_TRUE(std::isfinite(v));
+}
+
 }  // namespace
 }  // namespace ecoflight
