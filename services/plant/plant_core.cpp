@@ -181,7 +181,10 @@ void PlantCore::on_mode_command(const ModeRequest& r) {
 void PlantCore::queue_mode_command(std::uint64_t step, std::uint64_t command_id, const ModeRequest& request) {
   if (command_id != 0 && command_id == last_command_id_) return;  // a repeat of the desired mode
   if (command_id != 0) last_command_id_ = command_id;
-  queued_.push_back(QueuedCommand{step, command_id, request});
+  // Kept in step order (arrival order within a step): one command for a far-future step at the
+  // front blocked every later one (found by the over-the-wire fuzz test, tests/fuzz).
+  const auto at = std::upper_bound(queued_.begin(), queued_.end(), step, [](std::uint64_t s, const QueuedCommand& q) { return s < q.step; });
+  queued_.insert(at, QueuedCommand{step, command_id, request});
 }
 
 int PlantCore::apply_due_commands() {

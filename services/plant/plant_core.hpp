@@ -110,7 +110,8 @@ class PlantCore {
   /// apply_due_commands() once the plant is at that step (at once for a past step). A non-zero
   /// `command_id` equal to the last one applied or queued is a repeat and ignored.
   void queue_mode_command(std::uint64_t step, std::uint64_t command_id, const ModeRequest& request);
-  /// Applies the queued commands due at the current step, oldest first. Returns how many.
+  /// Applies the queued commands due at the current step, in step order (arrival order within a
+  /// step), whatever order they arrived in. Returns how many.
   int apply_due_commands();
   std::uint64_t last_command_id() const { return last_command_id_; }
   void on_motor_command(const std::array<double, 4>& accel_radps2, std::int64_t sim_time_ns);

@@ -15,7 +15,7 @@ function(ecoflight_fuzz_libs target)
   elseif(target STREQUAL "fuzz_trajectory_request")
     target_link_libraries(${ARGV1} PRIVATE ecoflight_trajopt_service)
   elseif(target STREQUAL "fuzz_problem_flags")
-    target_link_libraries(${ARGV1} PRIVATE ecoflight_plant_core ecoflight_trajopt_service CLI11::CLI11)
+    target_link_libraries(${ARGV1} PRIVATE ecoflight_trajopt_service CLI11::CLI11)
     target_include_directories(${ARGV1} PRIVATE ${PROJECT_SOURCE_DIR}/services/trajectory_optimizer/src)
   elseif(target STREQUAL "fuzz_plant_commands")
     target_link_libraries(${ARGV1} PRIVATE ecoflight_plant_core)
@@ -39,6 +39,22 @@ if(ECOFLIGHT_FUZZ)
   add_dependencies(ecoflight_fuzz_all ${ECOFLIGHT_FUZZ_TARGETS})
 endif()
 
+# Over the wire: the real services and wire_fuzz_publisher, a separate process (test_wire_fuzz.cpp).
+if(TARGET ecoflight-trajectory-optimizer AND TARGET ecoflight-plant)
+  add_executable(ecoflight_wire_fuzz_publisher wire_fuzz_publisher.cpp)
+  target_link_libraries(ecoflight_wire_fuzz_publisher PRIVATE ecoflight_trajopt_core ecoflight::dds ecoflight_warnings)
+  add_executable(ecoflight_wire_fuzz_tests test_wire_fuzz.cpp)
+  target_link_libraries(ecoflight_wire_fuzz_tests PRIVATE ecoflight_trajopt_core ecoflight_strict_gtest_main ecoflight_warnings)
+  add_dependencies(ecoflight_wire_fuzz_tests ecoflight-trajectory-optimizer ecoflight-plant ecoflight_wire_fuzz_publisher)
+  target_compile_definitions(ecoflight_wire_fuzz_tests PRIVATE
+    ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE="$<TARGET_FILE:ecoflight-trajectory-optimizer>"
+    ECOFLIGHT_PLANT_EXE="$<TARGET_FILE:ecoflight-plant>"
+    ECOFLIGHT_WIRE_PUBLISHER_EXE="$<TARGET_FILE:ecoflight_wire_fuzz_publisher>"
+    ECOFLIGHT_WIRE_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/wire_runs")
+  add_test(NAME wire_fuzz.malformed_requests_and_commands COMMAND ecoflight_wire_fuzz_tests)
+  set_tests_properties(wire_fuzz.malformed_requests_and_commands PROPERTIES TIMEOUT 600 LABELS "fuzz;multiprocess"
+                       RESOURCE_LOCK cosim_cpu)
+endif()
 
 # Regression tests of the fuzzers' findings (one per finding).
 add_executable(ecoflight_fuzz_findings_tests test_fuzz_findings.cpp)

@@ -102,6 +102,28 @@ TEST(FuzzFindings, PlantRefusesReferencesWithNonFiniteNodes) {
   ASSERT_NO_THROW(p.on_trajectory(reference(4)));  // a finite one is still taken
 }
 
+// wire_fuzz: the plant's queue of mode commands was applied front to back while due, so one
+// command for a far-future step (a hostile or corrupt ModeCommand) blocked every later one.
+TEST(FuzzFindings, AModeCommandForAFarFutureStepDoesNotBlockTheOnesDueNow) {
+  const Config c = plant_config();
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  ModeRequest hold;
+  hold.mode = PlantMode::Hold;
+  hold.altitude_m = 200.0;
+  ModeRequest land = hold;
+  land.mode = PlantMode::Land;
+  land.phase = PlantPhase::Landing;
+  p.queue_mode_command(std::numeric_limits<std::uint64_t>::max(), 1, land);
+  p.queue_mode_command(p.clock().step() + 3, 2, hold);
+  p.queue_mode_command(p.clock().step(), 3, hold);
+  EXPECT_EQ(p.apply_due_commands(), 1);
+  EXPECT_EQ(p.mode(), PlantMode::Hold);
+  for (int i = 0; i < 3; ++i) p.step();
+  EXPECT_EQ(p.apply_due_commands(), 1) << "the command for step 3 waits behind the far-future one";
+  EXPECT_EQ(p.apply_due_commands(), 0);
+  EXPECT_EQ(p.mode(), PlantMode::Hold);
+}
+
 // fuzz_plant_commands: the controller wrapped a heading error into [-pi, pi] by subtracting 2 pi
 // in a loop, which never ended for a cruise heading of 1e300 rad: the plant hung in step().
 TEST(FuzzFindings, AnAbsurdHeadingDoesNotHangTheController) {
