@@ -25,7 +25,10 @@ void add_cosim(SchemaBuilder& b) {
   b.number("sim.busy_timeout_s", EF_FIELD(cosim.sim.busy_timeout_s), positive, "s",
            "Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long");
   b.number("sim.liveliness_timeout_s", EF_FIELD(cosim.sim.liveliness_timeout_s), positive, "s",
-           "A waited-for participant whose heartbeat is older than this is not working; after sim.lockstep_timeout_s the plant gives up");
+           "A waited-for participant whose heartbeat is older than this is silent (maybe killed): the plant waits for its restart");
+  b.number("sim.lockstep_rejoin_timeout_s", EF_FIELD(cosim.sim.lockstep_rejoin_timeout_s), positive, "s",
+           "Lockstep: a waited-for participant silent this long after its last heartbeat (killed, not restarted) ends the run (exit 11); "
+           "a restarted instance within it resumes from the plant's snapshot and answers the pending step");
   b.number("sim.realtime_max_lag_s", EF_FIELD(cosim.sim.realtime_max_lag_s), non_negative, "s",
            "Realtime: behind schedule by more than this, the plant re-anchors its schedule instead of catching up in a burst (0: never)");
   b.number("sim.peer_timeout_s", EF_FIELD(cosim.sim.peer_timeout_s), positive, "s",

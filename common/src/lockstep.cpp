@@ -27,8 +27,12 @@ double percentile(std::vector<double> v, double q) {
 
 // ------------------------------------------------------------------------------------- Master
 
-void Master::heartbeat(const std::string& name, PeerState state, const std::string& detail, Clock::time_point now) {
+void Master::heartbeat(const std::string& name, PeerState state, const std::string& detail, Clock::time_point now,
+                       std::uint64_t instance) {
   Peer& p = peers_[name];
+  // Another instance after one was heard: a restart, whose clock starts now.
+  if (p.state != PeerState::Unknown && instance != p.instance) p.instance_since = now;
+  p.instance = instance;
   p.state = state;
   p.detail = detail;
   p.seen = now;
@@ -74,18 +78,34 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
       return d;
     }
   }
-  const double waited = waited_s(now);
   double timeout = k_ == 0 ? t_.startup_timeout_s : t_.step_timeout_s;
   bool any_busy = false;
-  std::string silent;
-  for (const auto* p : gate_missing) {
+  for (const auto* p : gate_missing)
     if (busy(p->name, now)) any_busy = true;
-    const auto it = peers_.find(p->name);
-    if (it != peers_.end() && it->second.state != PeerState::Unknown &&
-        std::chrono::duration<double>(now - it->second.seen).count() > t_.liveliness_timeout_s)
-      silent += (silent.empty() ? "" : ", ") + p->name;
-  }
   if (any_busy) timeout = std::max(timeout, t_.busy_timeout_s);
+  const auto age_s = [&](Clock::time_point t) { return std::chrono::duration<double>(now - t).count(); };
+  // Silent: a participant of the gate (owing this step or not: the others may wait for it) heard
+  // before whose heartbeat is stale. The plant waits for a restarted instance, up to rejoin_timeout_s.
+  Clock::time_point rejoin_deadline = Clock::time_point::max();
+  for (const auto& p : gate_.participants()) {
+    const auto it = peers_.find(p.name);
+    if (it == peers_.end() || it->second.state == PeerState::Unknown) continue;
+    const double age = age_s(it->second.seen);
+    if (age <= t_.liveliness_timeout_s) continue;
+    const std::string since = p.seen ? std::to_string(p.last_step) : std::string("none");
+    if (age > t_.rejoin_timeout_s) {
+      d.kind = Decision::Timeout;
+      d.message = "lockstep timeout at step " + std::to_string(k_) + ": " + p.name + " silent since step " + since +
+                  ", no heartbeat from " + p.name + " for " + fmt_s(age) + " s and no restarted instance within sim.lockstep_rejoin_timeout_s = " +
+                  fmt_s(t_.rejoin_timeout_s) + " s";
+      return d;
+    }
+    d.silent += (d.silent.empty() ? "waiting for " : "; waiting for ") + p.name + ": silent since step " + since + " (last heartbeat " +
+                fmt_s(age) + " s ago); waiting up to sim.lockstep_rejoin_timeout_s = " + fmt_s(t_.rejoin_timeout_s) +
+                " s for a restarted instance";
+    rejoin_deadline = std::min(rejoin_deadline, it->second.seen + seconds(t_.rejoin_timeout_s));
+  }
+  if (!d.silent.empty()) silent_until_ = now;
   const auto describe = [&] {
     std::string who;
     for (const auto* p : gate_missing)
@@ -93,17 +113,32 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
     for (const auto& e : extra_missing) who += (who.empty() ? "" : ", ") + e;
     return who;
   };
-  if (!silent.empty() && waited > t_.step_timeout_s) {
-    d.kind = Decision::Timeout;
-    d.message = "lockstep timeout: no step-" + std::to_string(k_) + " input from " + describe() + " within " + fmt_s(waited) +
-                " s, and no heartbeat from " + silent + " for more than " + fmt_s(t_.liveliness_timeout_s) + " s";
-    return d;
-  }
-  if (waited > timeout) {
-    d.kind = Decision::Timeout;
-    d.message = "lockstep timeout: no step-" + std::to_string(k_) + " input from " + describe() + " within " + fmt_s(timeout) + " s" +
-                (any_busy ? " (sim.busy_timeout_s: it said it was working)" : "");
-    return d;
+  // Nobody silent: the clock of the step runs from the wait's start, or from the moment a silent
+  // participant was back. A missing participant that kept its heartbeat for longer than the timeout
+  // without answering is hung; one never heard (or an extra) times out after the timeout.
+  const Clock::time_point clock_start = std::max(wait_start_, silent_until_);
+  Clock::time_point deadline = clock_start + seconds(timeout);
+  if (d.silent.empty()) {
+    bool late = age_s(clock_start) > timeout && !extra_missing.empty();
+    for (const auto* p : gate_missing) {
+      const auto it = peers_.find(p->name);
+      if (it == peers_.end() || it->second.state == PeerState::Unknown) {
+        late = late || age_s(clock_start) > timeout;
+        continue;
+      }
+      const auto start = std::max(clock_start, it->second.instance_since);
+      if (std::chrono::duration<double>(it->second.seen - start).count() > timeout) late = true;
+      // A dead one's heartbeat goes stale: look again when it does.
+      deadline = std::min(deadline, std::max(start + seconds(timeout), it->second.seen + seconds(t_.liveliness_timeout_s)));
+    }
+    if (late) {
+      d.kind = Decision::Timeout;
+      d.message = "lockstep timeout: no step-" + std::to_string(k_) + " input from " + describe() + " within " + fmt_s(timeout) + " s" +
+                  (any_busy ? " (sim.busy_timeout_s: it said it was working)" : "");
+      return d;
+    }
+  } else {
+    deadline = rejoin_deadline;
   }
   if (now >= next_resend_) {
     next_resend_ += seconds(t_.resend_s);
@@ -112,8 +147,8 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
     return d;
   }
   d.kind = Decision::Wait;
-  // Wake for the next re-send, the deadline, or the moment a silent peer's heartbeat goes stale.
-  d.wake = std::min(next_resend_, wait_start_ + seconds(timeout));
+  // Wake for the next re-send or the deadline.
+  d.wake = std::min(next_resend_, deadline);
   return d;
 }
 
@@ -231,9 +266,9 @@ bool StepLoop::watches(const std::string& name) const {
   return master_.gate().contains(name) || std::find(end_with_.begin(), end_with_.end(), name) != end_with_.end();
 }
 
-void StepLoop::heartbeat(const std::string& name, PeerState state, const std::string& detail) {
+void StepLoop::heartbeat(const std::string& name, PeerState state, const std::string& detail, std::uint64_t instance) {
   locked([&] {
-    master_.heartbeat(name, state, detail, Clock::now());
+    master_.heartbeat(name, state, detail, Clock::now(), instance);
     if (!end_ && std::find(end_with_.begin(), end_with_.end(), name) != end_with_.end() &&
         (state == PeerState::Finished || state == PeerState::Failed))
       end_ = Result{state == PeerState::Finished ? Result::Finished : Result::ParticipantFailed,
@@ -259,7 +294,7 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
     return Result{kind, std::move(msg), k};
   };
   for (;;) {
-    bool waiting = false;
+    bool waiting = false, silent_said = false;
     {
       std::unique_lock lock(mutex_);
       if (lockstep_) {
@@ -281,8 +316,15 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
             lock.unlock();
             if (!waiting && hooks_.waiting) hooks_.waiting(true, "step " + std::to_string(k) + ": waiting for " + who);
             waiting = true;
+            if (!d.silent.empty() && !silent_said) {
+              silent_said = true;
+              if (hooks_.silent) hooks_.silent(d.silent);
+              if (hooks_.waiting) hooks_.waiting(true, "step " + std::to_string(k) + ": " + d.silent);
+            }
+            if (d.silent.empty()) silent_said = false;
             ++stats_.resends;
             hooks_.publish();  // best effort: repeat the state the others may have missed
+            if (hooks_.resend) hooks_.resend(d.missing);
             lock.lock();
             continue;
           }

@@ -19,6 +19,7 @@ Timing fast_timing() {
   t.resend_s = 0.05;
   t.busy_timeout_s = 3.0;
   t.liveliness_timeout_s = 0.4;
+  t.rejoin_timeout_s = 1.0;
   return t;
 }
 
@@ -80,10 +81,15 @@ TEST(LockstepMaster, ABusyParticipantWithAFreshHeartbeatMayTakeTheBusyTimeout) {
   // Heartbeats keep coming while it plans: no timeout at 2 s (> step timeout 0.5 s).
   for (int i = 1; i <= 20; ++i) m.heartbeat("mission", PeerState::Busy, "planning", t0 + i * 100ms);
   EXPECT_NE(m.poll(t0 + 2000ms).kind, Master::Decision::Timeout);
-  // Its heartbeat stops (the process died while planning): stale after 0.4 s, then a timeout.
-  const auto d = m.poll(t0 + 2500ms);
+  // Its heartbeat stops (the process died while planning): stale after 0.4 s, then the plant
+  // waits for a restarted instance up to the rejoin timeout (1 s after its last heartbeat).
+  const auto w = m.poll(t0 + 2500ms);
+  EXPECT_NE(w.kind, Master::Decision::Timeout);
+  EXPECT_NE(w.silent.find("waiting for mission: silent since step none"), std::string::npos) << w.silent;
+  const auto d = m.poll(t0 + 3100ms);
   ASSERT_EQ(d.kind, Master::Decision::Timeout);
   EXPECT_NE(d.message.find("no heartbeat from mission"), std::string::npos) << d.message;
+  EXPECT_NE(d.message.find("sim.lockstep_rejoin_timeout_s"), std::string::npos) << d.message;
   // Busy with fresh heartbeats, but past the busy timeout: a timeout that says so.
   Master b(fast_timing());
   b.gate().add("mission", 10);
@@ -115,6 +121,58 @@ TEST(LockstepMaster, AFailedParticipantEndsTheRunAtOnceAFinishedOneNormallyWhenI
   ASSERT_EQ(f.kind, Master::Decision::Ended);
   EXPECT_FALSE(f.normal);
   EXPECT_NE(f.message.find("regulator failed: exit code 3"), std::string::npos);
+}
+
+TEST(LockstepMaster, ASilentParticipantIsWaitedForUntilARestartedInstanceAnswersNeverTwiceNeverSkipped) {
+  Timing t = fast_timing();
+  t.rejoin_timeout_s = 10.0;
+  Master m(t);
+  m.gate().add("monitor", 1);
+  m.gate().add("recorder", 1);
+  const auto t0 = Clock::now();
+  m.heartbeat("monitor", PeerState::Running, "", t0, 1);
+  m.heartbeat("recorder", PeerState::Running, "", t0, 7);
+  m.begin(41, t0);
+  m.report("monitor", 40);
+  m.report("recorder", 40);
+  // The monitor is killed; the recorder waits for its energy states and keeps its heartbeat.
+  for (int i = 1; i <= 80; ++i) m.heartbeat("recorder", PeerState::Running, "", t0 + i * 100ms, 7);
+  const auto d = m.poll(t0 + 8000ms);  // far beyond the step timeout (0.5 s): nobody is timed out
+  EXPECT_NE(d.kind, Master::Decision::Timeout) << d.message;
+  EXPECT_NE(d.kind, Master::Decision::Advance);
+  EXPECT_NE(d.silent.find("waiting for monitor: silent since step 40"), std::string::npos) << d.silent;
+  EXPECT_EQ(d.silent.find("recorder"), std::string::npos) << d.silent;
+  // A restarted monitor (another instance) appears and answers step 41; the recorder follows.
+  m.heartbeat("monitor", PeerState::Running, "", t0 + 8100ms, 2);
+  m.heartbeat("recorder", PeerState::Running, "", t0 + 8100ms, 7);
+  EXPECT_TRUE(m.poll(t0 + 8150ms).silent.empty());
+  EXPECT_NE(m.poll(t0 + 8150ms).kind, Master::Decision::Timeout);  // the recorder's clock starts again
+  m.report("monitor", 41);
+  EXPECT_NE(m.poll(t0 + 8200ms).kind, Master::Decision::Advance);  // step 41 needs the recorder too
+  m.report("recorder", 41);
+  EXPECT_EQ(m.poll(t0 + 8200ms).kind, Master::Decision::Advance);
+  // Step 42: a stale answer for 41 does not count; the new instance's hang is timed from its start.
+  m.begin(42, t0 + 8200ms);
+  m.report("monitor", 41);
+  m.report("recorder", 42);
+  for (int i = 1; i <= 8; ++i) {
+    m.heartbeat("monitor", PeerState::Running, "", t0 + 8200ms + i * 100ms, 2);
+    m.heartbeat("recorder", PeerState::Running, "", t0 + 8200ms + i * 100ms, 7);
+  }
+  const auto hung = m.poll(t0 + 9000ms);
+  ASSERT_EQ(hung.kind, Master::Decision::Timeout);  // alive 0.8 s without answering: hung, not silent
+  EXPECT_NE(hung.message.find("no step-42 input from monitor (last step 41)"), std::string::npos) << hung.message;
+  // Killed for good: silent longer than the rejoin timeout.
+  Master g(t);
+  g.gate().add("monitor", 1);
+  g.heartbeat("monitor", PeerState::Running, "", t0, 1);
+  g.begin(5, t0);
+  g.report("monitor", 4);
+  EXPECT_NE(g.poll(t0 + 9900ms).kind, Master::Decision::Timeout);
+  const auto e = g.poll(t0 + 10100ms);
+  ASSERT_EQ(e.kind, Master::Decision::Timeout);
+  EXPECT_NE(e.message.find("monitor silent since step 4"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("no restarted instance within sim.lockstep_rejoin_timeout_s = 10 s"), std::string::npos) << e.message;
 }
 
 TEST(LockstepPacer, AbsoluteScheduleAndReanchoringAfterAStall) {

@@ -22,6 +22,7 @@ struct SimConfig {
   bool plant_state_reliable = false;        // PlantState reliable; lockstep waits for the monitor only at the regulator's ticks
   double busy_timeout_s = 300.0;            // lockstep: a participant whose heartbeat says it is working may take this long
   double liveliness_timeout_s = 5.0;        // a participant's heartbeat older than this: not working (maybe dead)
+  double lockstep_rejoin_timeout_s = 60.0;  // lockstep: a silent (killed) participant may be restarted within this long
   double realtime_max_lag_s = 1.0;          // realtime: behind schedule by more than this, re-anchor instead of bursting
   double peer_timeout_s = 10.0;             // followers: the plant's heartbeat silent this long -> exit 14
   double peer_startup_timeout_s = 600.0;    // followers: no plant heartbeat at all within this long -> exit 14

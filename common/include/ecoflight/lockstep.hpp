@@ -4,10 +4,14 @@
 // participant due at k (LockstepGate) has answered k and every extra condition holds (a named
 // trajectory reply, enough plant-state readers at step 0), applies the inputs and advances.
 // While it waits it re-publishes the state every `resend_s` (telemetry is best effort). A
-// participant that stays silent is an error after `step_timeout_s` (step 0: `startup_timeout_s`,
-// which includes discovery), never a hang; one whose heartbeat says it is working on the step
-// (SERVICE_WAITING: the mission while a plan is computed) may take `busy_timeout_s`, as long as
-// its heartbeat stays fresh (`liveliness_timeout_s`). A participant that ends during the run ends
+// participant that keeps its heartbeat but does not answer is an error after `step_timeout_s`
+// (step 0: `startup_timeout_s`, which includes discovery), never a hang; one whose heartbeat says it
+// is working on the step (SERVICE_WAITING: the mission while a plan is computed) may take
+// `busy_timeout_s`, as long as its heartbeat stays fresh (`liveliness_timeout_s`). One whose
+// heartbeat went stale (killed) is waited for up to `rejoin_timeout_s` after its last heartbeat, so
+// that a restarted instance can answer the pending step; meanwhile the others are not timed out
+// (they may wait for it: the regulator for the monitor, the recorder for both), and their clocks
+// start again when it is back. A participant that ends during the run ends
 // it: normally when it FINISHED (the mission is complete), with an error otherwise.
 //
 // In real time the loop waits for nobody and advances on an absolute wall-clock schedule
@@ -85,6 +89,7 @@ struct Timing {
   double resend_s = 0.05;             // re-publish the state this often while waiting
   double busy_timeout_s = 300.0;      // a participant whose heartbeat says it is working
   double liveliness_timeout_s = 5.0;  // a heartbeat older than this does not count as working
+  double rejoin_timeout_s = 60.0;     // a silent participant (stale heartbeat): wait this long for a restarted instance
 };
 
 /// What a participant's heartbeat (ServiceStatus) last said.
@@ -100,8 +105,10 @@ class Master {
 
   /// A participant's output for `step` (forwards to the gate).
   void report(const std::string& name, std::uint64_t step) { gate_.report(name, step); }
-  /// A participant's heartbeat, received at `now`. `detail` is its text (for messages).
-  void heartbeat(const std::string& name, PeerState state, const std::string& detail, Clock::time_point now);
+  /// A participant's heartbeat, received at `now`. `detail` is its text (for messages); `instance`
+  /// identifies the process (0: unknown), so that a restarted one is told from the one that died.
+  void heartbeat(const std::string& name, PeerState state, const std::string& detail, Clock::time_point now,
+                 std::uint64_t instance = 0);
 
   /// Starts waiting for step `k`.
   void begin(std::uint64_t k, Clock::time_point now);
@@ -118,6 +125,7 @@ class Master {
     std::string message;
     bool normal = false;
     std::vector<std::string> missing;  // what step k still waits for (gate + extras)
+    std::string silent;                // Wait/Resend: who went silent and how long the plant waits for its restart
   };
   /// `extra_missing`: conditions beyond the gate that step k still waits for (names for messages).
   Decision poll(Clock::time_point now, const std::vector<std::string>& extra_missing = {});
@@ -130,6 +138,8 @@ class Master {
     PeerState state = PeerState::Unknown;
     std::string detail;
     Clock::time_point seen{};
+    std::uint64_t instance = 0;
+    Clock::time_point instance_since{};  // when this instance replaced an earlier one (a restart), else epoch
   };
   bool busy(const std::string& name, Clock::time_point now) const;
 
@@ -138,6 +148,7 @@ class Master {
   std::map<std::string, Peer> peers_;
   std::uint64_t k_ = 0;
   Clock::time_point wait_start_{}, next_resend_{};
+  Clock::time_point silent_until_{};  // the last poll of this wait that saw a silent participant
 };
 
 /// Wall-clock schedule of the real-time mode.
@@ -268,6 +279,8 @@ class StepLoop {
     std::function<std::vector<std::string>(std::uint64_t)> extra_missing;  // under the lock, after apply_inputs
     std::function<void(std::uint64_t)> step;                      // advance k -> k+1; no lock held (may throw)
     std::function<void(bool waiting, const std::string& detail)> waiting;  // heartbeat WAITING / RUNNING
+    std::function<void(const std::vector<std::string>& missing)> resend;  // optional, after each re-publish; no lock held
+    std::function<void(const std::string& silent)> silent;  // optional: once per wait when a participant went silent (log it)
   };
   struct Result {
     enum Kind { Finished, Stopped, Timeout, ParticipantFailed } kind = Finished;
@@ -288,7 +301,7 @@ class StepLoop {
 
   /// From any thread: an answer, a heartbeat. They take the lock and wake the loop.
   void report(const std::string& name, std::uint64_t step);
-  void heartbeat(const std::string& name, PeerState state, const std::string& detail);
+  void heartbeat(const std::string& name, PeerState state, const std::string& detail, std::uint64_t instance = 0);
   /// From any thread: run `f` under the loop's lock (to fill the caller's inbox), then wake the loop.
   template <class F>
   void locked(F&& f) {
