@@ -18,6 +18,15 @@ CruiseRegulatorCore::CruiseRegulatorCore(const CruiseRegulatorConfig& cfg, std::
     throw std::invalid_argument("cruise_regulator: min_airspeed_mps must be below max_airspeed_mps");
 }
 
+void CruiseRegulatorCore::restore(const Snapshot& s) {
+  last_ = s.out;
+  integral_ = s.integral;
+  prev_gradient_ = s.prev_gradient_Jpm_per_mps;
+  prev_time_ns_ = s.prev_time_ns;
+  was_active_ = s.was_active;
+  have_ = true;
+}
+
 std::optional<CruiseRegulatorCore::Result> CruiseRegulatorCore::update(const RegulatorInput& in) {
   if (!due(in.step)) return std::nullopt;
   if (have_ && in.step == last_.step) return Result{last_, false};

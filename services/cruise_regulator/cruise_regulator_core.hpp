@@ -52,6 +52,20 @@ class CruiseRegulatorCore {
   std::optional<Result> update(const RegulatorInput& in);
   const RegulatorOutput& last() const { return last_; }
 
+  /// The regulator's whole state after its last answered tick: the output (published in
+  /// AirspeedCommand) and the PID memory (appended to it), for a restarted regulator.
+  struct Snapshot {
+    RegulatorOutput out;
+    double integral = 0.0;
+    double prev_gradient_Jpm_per_mps = 0.0;
+    std::int64_t prev_time_ns = 0;
+    bool was_active = false;
+  };
+  Snapshot snapshot() const { return {last_, integral_, prev_gradient_, prev_time_ns_, was_active_}; }
+  /// Continues from `s`: the next update() is then as in the run that made `s`.
+  void restore(const Snapshot& s);
+  bool started() const { return have_; }
+
  private:
   CruiseRegulatorConfig cfg_;
   std::int64_t step_ns_;

@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace ecoflight {
 
@@ -28,7 +30,23 @@ EnergyMonitorCore::Epm EnergyMonitorCore::epm_at(double v) const {
   return {e0, e1, (e1 - e0) / dv_};
 }
 
-std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::update(const MonitorInput& in) {
+std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::update(const MonitorInput& in) { return advance(in, false); }
+
+std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::bridge(const MonitorInput& in) { return advance(in, true); }
+
+void EnergyMonitorCore::restore(const Snapshot& s, const MonitorInput& at) {
+  if (s.out.step != at.step || s.out.sim_time_ns != at.sim_time_ns)
+    throw std::invalid_argument("energy monitor snapshot of step " + std::to_string(s.out.step) + " restored with the plant state of step " +
+                                std::to_string(at.step));
+  last_ = s.out;
+  cruise_energy_J_ = s.cruise_energy_eq28_J;
+  cruise_distance_m_ = s.cruise_ground_distance_m;
+  exhausted_warned_ = s.exhausted_warned;
+  prev_ = at;
+  have_ = true;
+}
+
+std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::advance(const MonitorInput& in, bool cvode_gap) {
   if (have_ && in.step == prev_.step) return Result{last_, false};
   if (have_ && in.step < prev_.step) return std::nullopt;
   EnergyOutput o = last_;
@@ -53,7 +71,7 @@ std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::update(const Monitor
         const double w = prev_.x[12 + i] + (in.x[12 + i] - prev_.x[12 + i]) * kS[j];
         mean_power += kW[j] * power_.power_W(w, in.last_input_radps2[i]);
       }
-    const double dE = mean_power * dt;
+    const double dE = cvode_gap ? in.energy_cvode_eq28_J - prev_.energy_cvode_eq28_J : mean_power * dt;
     o.energy_eq28_J += dE;
     const int ph = (prev_.phase >= 0 && prev_.phase < 4) ? prev_.phase : 0;
     o.energy_phase_eq28_J[ph] += dE;

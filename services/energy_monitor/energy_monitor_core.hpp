@@ -33,6 +33,7 @@ struct MonitorInput {
   double ground_speed_mps = 0.0;
   int mode = 0;   // FlightMode
   int phase = 0;  // FlightPhase, 0..3
+  double energy_cvode_eq28_J = 0.0;  // the plant's own integral (used only to bridge a restart gap in real time)
 };
 
 struct EnergyOutput {
@@ -72,6 +73,25 @@ class EnergyMonitorCore {
     bool fresh;
   };
   std::optional<Result> update(const MonitorInput& in);
+  /// The same for a sample after a hole the monitor cannot integrate (a restart in real time: the
+  /// plant states between were never received): the eq. (28) energy of the hole is the plant's own
+  /// integral over it (energy_cvode_eq28_J difference), booked to the phase before it; distance and
+  /// EPM energy as update() does over a long interval. Exact steps go through update().
+  std::optional<Result> bridge(const MonitorInput& in);
+
+  /// Everything a restarted monitor needs besides the plant state of its step (docs/reliability.md):
+  /// the last output (published in EnergyState) and the sums it does not publish.
+  struct Snapshot {
+    EnergyOutput out;
+    double cruise_energy_eq28_J = 0.0;
+    double cruise_ground_distance_m = 0.0;
+    bool exhausted_warned = false;
+  };
+  Snapshot snapshot() const { return {last_, cruise_energy_J_, cruise_distance_m_, exhausted_warned_}; }
+  /// Continues from `s`, the state after the plant state `at` (at.step == s.out.step; throws
+  /// std::invalid_argument otherwise): the next update() is then as in the run that made `s`.
+  void restore(const Snapshot& s, const MonitorInput& at);
+  bool started() const { return have_; }
 
   /// Eq. (8) at an airspeed: {EPM(V), EPM(V + dV), gradient}.
   struct Epm {
@@ -81,6 +101,8 @@ class EnergyMonitorCore {
   const EnergyOutput& last() const { return last_; }
 
  private:
+  std::optional<Result> advance(const MonitorInput& in, bool cvode_gap);
+
   Vehicle vehicle_;
   MotorPowerModel power_;
   Downwash method_;

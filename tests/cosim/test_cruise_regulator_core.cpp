@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "cruise_regulator_core.hpp"
 #include "ecoflight/config.hpp"
@@ -137,6 +138,43 @@ TEST(CruiseRegulatorCore, ClosedLoopConvergesToTheEpmOptimum) {
     EXPECT_NEAR(va, 11.93, 0.1) << "from " << v0;
     EXPECT_NEAR(epm_Jpm(v, va, Downwash::Root), 42.49, 0.1) << "from " << v0;
   }
+}
+
+
+TEST(CruiseRegulatorCore, RestoredFromASnapshotMidRunItContinuesBitIdentically) {
+  Config c = default_config();
+  c.cosim.cruise_regulator.trigger_time_s = 1.0;
+  // Cruise from step 50, a gradient that changes sign and saturates the rate limit now and then.
+  const auto input = [](std::uint64_t k) {
+    const double t = static_cast<double>(k) * 0.01;
+    return at(k, 8.0 + 2.0 * std::sin(0.4 * t), -6.0 * std::cos(0.25 * t) + 0.5 * std::sin(3.0 * t), k >= 50 && k < 2600);
+  };
+  CruiseRegulatorCore whole(c.cosim.cruise_regulator, kStep);
+  std::vector<RegulatorOutput> ref;
+  for (std::uint64_t k = 0; k <= 3000; k += 5) ref.push_back(whole.update(input(k))->out);
+  for (const std::uint64_t cut : {0u, 45u, 100u, 105u, 1500u, 2600u}) {
+    CruiseRegulatorCore first(c.cosim.cruise_regulator, kStep);
+    for (std::uint64_t k = 0; k <= cut; k += 5) first.update(input(k));
+    CruiseRegulatorCore second(c.cosim.cruise_regulator, kStep);
+    EXPECT_FALSE(second.started());
+    second.restore(first.snapshot());
+    EXPECT_TRUE(second.started());
+    EXPECT_FALSE(second.update(input(cut))->fresh);  // the tick it answered last is a repeat
+    for (std::uint64_t k = cut + 5; k <= 3000; k += 5) {
+      const auto r = second.update(input(k));
+      ASSERT_TRUE(r);
+      const auto& e = ref[k / 5];
+      EXPECT_EQ(r->out.airspeed_cmd_mps, e.airspeed_cmd_mps) << "cut " << cut << " step " << k;
+      EXPECT_EQ(r->out.i_term_mps, e.i_term_mps) << "cut " << cut << " step " << k;
+      EXPECT_EQ(r->out.d_term_mps, e.d_term_mps) << "cut " << cut << " step " << k;
+      EXPECT_EQ(r->out.active, e.active);
+    }
+  }
+  // Without the PID memory (a restart from zero) the commands differ: the test can fail.
+  CruiseRegulatorCore fresh(c.cosim.cruise_regulator, kStep);
+  bool differs = false;
+  for (std::uint64_t k = 1500; k <= 3000; k += 5) differs = differs || fresh.update(input(k))->out.airspeed_cmd_mps != ref[k / 5].airspeed_cmd_mps;
+  EXPECT_TRUE(differs);
 }
 
 }  // namespace

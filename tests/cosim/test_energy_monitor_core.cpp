@@ -3,6 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
 #include <sstream>
 
 #include "ecoflight/config.hpp"
@@ -188,6 +191,79 @@ TEST(EnergyMonitorCore, WarnsOnceWhenTheUsableEnergyRunsOut) {
   EXPECT_EQ(warnings, 1u) << text;
   EXPECT_NE(text.find("[warning]"), std::string::npos) << text;
   EXPECT_NE(text.find("step " + std::to_string(first_negative)), std::string::npos) << text;
+}
+
+
+// A varied flight: motor speeds, accelerations, airspeed and phase change every step.
+MonitorInput varied(std::uint64_t k) {
+  const double t = static_cast<double>(k) * 0.01;
+  MonitorInput in = sample_at(k, 1000.0 + 80.0 * std::sin(0.7 * t), 9.0 + 3.0 * std::sin(0.3 * t), k < 120 ? 1 : (k < 700 ? 2 : 3));
+  for (int i = 0; i < 4; ++i) {
+    in.x[12 + i] += 5.0 * static_cast<double>(i) * std::cos(t);
+    in.last_input_radps2[static_cast<std::size_t>(i)] = 40.0 * std::sin(1.3 * t + i);
+  }
+  in.x[1] = 0.3 * std::sin(t);
+  in.energy_cvode_eq28_J = 400.0 * t;
+  return in;
+}
+
+void expect_same(const EnergyOutput& a, const EnergyOutput& b) {
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.energy_eq28_J, b.energy_eq28_J) << "step " << a.step;
+  for (std::size_t p = 0; p < 4; ++p) EXPECT_EQ(a.energy_phase_eq28_J[p], b.energy_phase_eq28_J[p]) << "step " << a.step << " phase " << p;
+  EXPECT_EQ(a.state_of_charge, b.state_of_charge);
+  EXPECT_EQ(a.battery_energy_left_J, b.battery_energy_left_J);
+  EXPECT_EQ(a.usable_energy_left_fraction, b.usable_energy_left_fraction);
+  EXPECT_EQ(a.energy_cruise_epm_J, b.energy_cruise_epm_J);
+  EXPECT_EQ(a.ground_distance_m, b.ground_distance_m);
+  EXPECT_EQ(a.cruise_energy_per_ground_m_eq28_Jpm, b.cruise_energy_per_ground_m_eq28_Jpm);
+  EXPECT_EQ(a.epm_gradient_Jpm_per_mps, b.epm_gradient_Jpm_per_mps);
+  EXPECT_EQ(a.total_power_eq28_W, b.total_power_eq28_W);
+}
+
+TEST(EnergyMonitorCore, RestoredFromASnapshotMidRunItContinuesBitIdentically) {
+  const Config c = default_config();
+  const Vehicle v = Vehicle::from(c.params);
+  EnergyMonitorCore whole(v, c.cosim.energy_monitor);
+  std::vector<EnergyOutput> ref;
+  for (std::uint64_t k = 0; k <= 1000; ++k) ref.push_back(whole.update(varied(k))->out);
+  for (const std::uint64_t cut : {1u, 119u, 120u, 433u, 999u}) {
+    EnergyMonitorCore first(v, c.cosim.energy_monitor);
+    for (std::uint64_t k = 0; k <= cut; ++k) first.update(varied(k));
+    const auto snap = first.snapshot();
+    // A new process: only the snapshot (what EnergyState carries) and the plant state of its step.
+    EnergyMonitorCore second(v, c.cosim.energy_monitor);
+    EXPECT_FALSE(second.started());
+    second.restore(snap, varied(cut));
+    EXPECT_TRUE(second.started());
+    expect_same(second.last(), ref[cut]);
+    for (std::uint64_t k = cut + 1; k <= 1000; ++k) {
+      const auto r = second.update(varied(k));
+      ASSERT_TRUE(r);
+      expect_same(r->out, ref[k]);
+    }
+  }
+  EXPECT_GT(ref.back().energy_phase_eq28_J[1], 0.0);
+  EXPECT_GT(ref.back().energy_phase_eq28_J[2], 0.0);
+  EXPECT_GT(ref.back().energy_phase_eq28_J[3], 0.0);
+  // The snapshot must belong to the plant state it is restored with.
+  EnergyMonitorCore third(v, c.cosim.energy_monitor);
+  EXPECT_THROW(third.restore(whole.snapshot(), varied(17)), std::invalid_argument);
+}
+
+TEST(EnergyMonitorCore, ABridgedHoleBooksThePlantsIntegralToThePhaseBeforeIt) {
+  const Config c = default_config();
+  const Vehicle v = Vehicle::from(c.params);
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  for (std::uint64_t k = 0; k <= 200; ++k) m.update(varied(k));
+  const auto before = m.last();
+  const auto r = m.bridge(varied(450));  // steps 201..449 never received
+  ASSERT_TRUE(r);
+  const double hole = varied(450).energy_cvode_eq28_J - varied(200).energy_cvode_eq28_J;
+  EXPECT_EQ(r->out.energy_eq28_J, before.energy_eq28_J + hole);
+  EXPECT_EQ(r->out.energy_phase_eq28_J[2], before.energy_phase_eq28_J[2] + hole);
+  EXPECT_EQ(r->out.energy_phase_eq28_J[1], before.energy_phase_eq28_J[1]);
+  EXPECT_GT(r->out.ground_distance_m, before.ground_distance_m);
 }
 
 }  // namespace
