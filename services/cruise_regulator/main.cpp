@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <mutex>
+#include <optional>
 
 #include "cruise_regulator_core.hpp"
 #include "ecoflight/dds/plant_watch.hpp"
@@ -20,16 +21,66 @@ int run(edds::ServiceContext& ctx) {
   auto writer = ctx.participant.writer<ecoflight::AirspeedCommandPubSubType>(edds::topic::kAirspeedCommand, edds::QosClass::Command);
   std::mutex mutex;
   bool announced = false;
+  const bool lockstep = ctx.config.cosim.sim.time_mode == "lockstep";
+  const std::uint64_t self = ctx.participant.instance();
+  std::optional<ecoflight::RegulatorResume> resume;  // the plant's snapshot for this instance
+  bool waiting_said = false;  // the "waiting for the snapshot" line is logged once
   edds::PlantWatch plant(ctx.participant, ctx.config.cosim.sim, ctx.config.cosim.dds.heartbeat_period_s);
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
+  // A regulator whose first due energy state is not step 0 was restarted (or started late): it
+  // continues from the plant's copy of the last command and the PID memory appended to it.
+  auto resume_before = [&](std::uint64_t step) -> bool {
+    if (!resume) {
+      if (!waiting_said) spdlog::info("step {}: first energy state after step 0; waiting for the plant's resume snapshot (logged once)", step);
+      waiting_said = true;
+      return false;
+    }
+    if (!resume->snapshot_valid()) {
+      spdlog::warn("step {}: no earlier airspeed command at the plant: starting from this state", step);
+      return true;
+    }
+    const auto& c = resume->snapshot();
+    if (c.step() >= step || (lockstep && c.step() + core.period_steps() != step)) {
+      if (!waiting_said)
+        spdlog::info("step {}: the plant's snapshot is the command of step {}, not the tick before; waiting for a newer one", step, c.step());
+      waiting_said = true;
+      return false;
+    }
+    CruiseRegulatorCore::Snapshot snap;
+    snap.out.step = c.step();
+    snap.out.sim_time_ns = c.sim_time_ns();
+    snap.out.airspeed_cmd_mps = c.airspeed_mps();
+    snap.out.active = c.regulator_active();
+    snap.out.p_term_mps = c.p_term_mps();
+    snap.out.i_term_mps = c.i_term_mps();
+    snap.out.d_term_mps = c.d_term_mps();
+    snap.integral = c.resume_integral_Jpm_per_mps_s();
+    snap.prev_gradient_Jpm_per_mps = c.resume_prev_gradient_Jpm_per_mps();
+    snap.prev_time_ns = c.resume_prev_time_ns();
+    snap.was_active = c.resume_was_active();
+    core.restore(snap);
+    announced = snap.out.active;
+    spdlog::info("resumed at step {} from the plant's snapshot: command {:.6f} m/s ({}), integral {:.9g}, previous gradient {:.9g} J/m/(m/s)",
+                 c.step(), snap.out.airspeed_cmd_mps, snap.out.active ? "active" : "inactive", snap.integral, snap.prev_gradient_Jpm_per_mps);
+    return true;
+  };
+  ctx.participant.reader<ecoflight::RegulatorResumePubSubType>(edds::topic::kRegulatorResume, edds::QosClass::Latched,
+                                                               [&](const ecoflight::RegulatorResume& r) {
+    if (r.for_instance() != self) return;
+    std::lock_guard lock(mutex);
+    if (!core.started()) resume = r;
+  });
   ctx.participant.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
                                                            [&](const ecoflight::EnergyState& e) {
     RegulatorInput in{e.step(), e.sim_time_ns(), e.airspeed_mps(), e.epm_gradient_Jpm_per_mps(),
                       e.mode() == ecoflight::FLIGHT_MODE_CRUISE};
     std::lock_guard lock(mutex);
+    if (!core.started() && in.step > 0 && (!core.due(in.step) || !resume_before(in.step))) return;
+    resume.reset();
     auto r = core.update(in);
     if (!r) return;
     const auto& o = r->out;
+    const auto snap = core.snapshot();
     ecoflight::AirspeedCommand m;
     m.vehicle_id(vid);
     m.sim_time_ns(o.sim_time_ns);
@@ -39,6 +90,10 @@ int run(edds::ServiceContext& ctx) {
     m.p_term_mps(o.p_term_mps);
     m.i_term_mps(o.i_term_mps);
     m.d_term_mps(o.d_term_mps);
+    m.resume_integral_Jpm_per_mps_s(snap.integral);
+    m.resume_prev_gradient_Jpm_per_mps(snap.prev_gradient_Jpm_per_mps);
+    m.resume_prev_time_ns(snap.prev_time_ns);
+    m.resume_was_active(snap.was_active);
     if (!writer.write(m)) spdlog::warn("DDS refused airspeed command of step {}", o.step);
     if (r->fresh) {
       ctx.heartbeat.progress(o.step, o.sim_time_ns);

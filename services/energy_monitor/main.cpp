@@ -2,7 +2,9 @@
 #include <ecoflightPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <mutex>
+#include <optional>
 
 #include "ecoflight/dds/plant_watch.hpp"
 #include "ecoflight/dds/service.hpp"
@@ -13,7 +15,8 @@ namespace {
 using namespace ecoflight;
 namespace edds = ::ecoflight::dds;
 
-ecoflight::EnergyState to_msg(const EnergyOutput& o, std::uint32_t vid) {
+ecoflight::EnergyState to_msg(const EnergyMonitorCore::Snapshot& snap, std::uint32_t vid) {
+  const EnergyOutput& o = snap.out;
   ecoflight::EnergyState m;
   m.vehicle_id(vid);
   m.sim_time_ns(o.sim_time_ns);
@@ -37,7 +40,55 @@ ecoflight::EnergyState to_msg(const EnergyOutput& o, std::uint32_t vid) {
   m.measured_epm_eq28_Jpm(o.measured_epm_eq28_Jpm);
   m.cruise_energy_per_ground_m_eq28_Jpm(o.cruise_energy_per_ground_m_eq28_Jpm);
   m.ground_distance_m(o.ground_distance_m);
+  m.resume_cruise_energy_eq28_J(snap.cruise_energy_eq28_J);
+  m.resume_cruise_ground_distance_m(snap.cruise_ground_distance_m);
+  m.resume_exhausted_warned(snap.exhausted_warned);
   return m;
+}
+
+/// The inverse of to_msg: the snapshot the plant kept of this monitor's (or a dead one's) output.
+EnergyMonitorCore::Snapshot from_msg(const ecoflight::EnergyState& m) {
+  EnergyMonitorCore::Snapshot snap;
+  EnergyOutput& o = snap.out;
+  o.step = m.step();
+  o.sim_time_ns = m.sim_time_ns();
+  o.mode = static_cast<int>(m.mode());
+  o.phase = static_cast<int>(m.phase());
+  o.airspeed_mps = m.airspeed_mps();
+  o.motor_power_eq28_W = m.motor_power_eq28_W();
+  o.total_power_eq28_W = m.total_power_eq28_W();
+  o.energy_eq28_J = m.energy_eq28_J();
+  for (std::size_t i = 0; i < 4; ++i) o.energy_phase_eq28_J[i] = m.energy_phase_eq28_J()[i];
+  o.battery_energy_left_J = m.battery_energy_left_J();
+  o.state_of_charge = m.state_of_charge();
+  o.usable_energy_left_fraction = m.usable_energy_left_fraction();
+  o.energy_cruise_epm_J = m.energy_cruise_epm_J();
+  o.downwash = static_cast<Downwash>(static_cast<int>(m.downwash()));
+  o.epm_model_Jpm = m.epm_model_Jpm();
+  o.epm_model_perturbed_Jpm = m.epm_model_perturbed_Jpm();
+  o.epm_dv_mps = m.epm_dv_mps();
+  o.epm_gradient_Jpm_per_mps = m.epm_gradient_Jpm_per_mps();
+  o.measured_epm_eq28_Jpm = m.measured_epm_eq28_Jpm();
+  o.cruise_energy_per_ground_m_eq28_Jpm = m.cruise_energy_per_ground_m_eq28_Jpm();
+  o.ground_distance_m = m.ground_distance_m();
+  snap.cruise_energy_eq28_J = m.resume_cruise_energy_eq28_J();
+  snap.cruise_ground_distance_m = m.resume_cruise_ground_distance_m();
+  snap.exhausted_warned = m.resume_exhausted_warned();
+  return snap;
+}
+
+MonitorInput input_of(const ecoflight::PlantSampleRecord& s) {
+  MonitorInput in;
+  in.step = s.step();
+  in.sim_time_ns = s.sim_time_ns();
+  in.x = s.x();
+  in.last_input_radps2 = s.last_input_radps2();
+  in.airspeed_mps = s.airspeed_mps();
+  in.ground_speed_mps = s.ground_speed_mps();
+  in.mode = static_cast<int>(s.mode());
+  in.phase = static_cast<int>(s.phase());
+  in.energy_cvode_eq28_J = s.energy_cvode_eq28_J();
+  return in;
 }
 
 int run(edds::ServiceContext& ctx) {
@@ -46,8 +97,64 @@ int run(edds::ServiceContext& ctx) {
   const std::uint32_t vid = ctx.participant.settings().vehicle_id;
   auto writer = ctx.participant.writer<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry);
   std::mutex mutex;
+  const bool lockstep = ctx.config.cosim.sim.time_mode == "lockstep";
+  const std::uint64_t self = ctx.participant.instance();
+  std::optional<ecoflight::MonitorResume> resume;  // the plant's snapshot for this instance
+  bool waiting_said = false;                       // the "waiting for the snapshot" line is logged once
+  std::uint64_t holes = 0, missed = 0;             // plant states never received (after the first)
   edds::PlantWatch plant(ctx.participant, ctx.config.cosim.sim, ctx.config.cosim.dds.heartbeat_period_s);
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
+  // The output of the step just updated (or repeated: then the core's last output is that step's).
+  auto emit = [&] {
+    auto msg = to_msg(core.snapshot(), vid);
+    if (!writer.write(msg)) spdlog::warn("DDS refused energy state of step {}", msg.step());
+  };
+  // A monitor whose first plant state is not step 0 was restarted (or started late): it continues
+  // from the plant's snapshot of the last monitor output instead of from zero. Returns false when
+  // the state must wait (lockstep: the plant re-sends it, with a newer snapshot).
+  auto resume_before = [&](const MonitorInput& in) -> bool {
+    if (!resume) {
+      if (!waiting_said) spdlog::info("step {}: first plant state after step 0; waiting for the plant's resume snapshot (logged once)", in.step);
+      waiting_said = true;
+      return false;
+    }
+    if (!resume->snapshot_valid()) {
+      spdlog::warn("step {}: no earlier energy monitor output at the plant: starting from this state (energy 0 J from here)", in.step);
+      return true;
+    }
+    const auto snap = from_msg(resume->snapshot());
+    const auto& samples = resume->samples();
+    const auto first = std::find_if(samples.begin(), samples.end(), [&](const auto& x) { return x.step() == snap.out.step; });
+    if (first == samples.end() || snap.out.step >= in.step || (lockstep && samples.back().step() + 1 < in.step)) {
+      if (!waiting_said)
+        spdlog::info("step {}: the plant's snapshot (step {}, states {}..{}) does not reach this step; waiting for a newer one", in.step,
+                     snap.out.step, samples.empty() ? 0 : samples.front().step(), samples.empty() ? 0 : samples.back().step());
+      waiting_said = true;
+      return false;
+    }
+    core.restore(snap, input_of(*first));
+    std::uint64_t replayed = 0, bridged = 0;
+    for (auto it = first + 1; it != samples.end() && it->step() < in.step; ++it) {
+      const bool next = it->step() == core.last().step + 1;
+      const auto r = next ? core.update(input_of(*it)) : core.bridge(input_of(*it));
+      if (!r) continue;
+      ++replayed, bridged += next ? 0 : 1;
+      emit();
+    }
+    const auto& o = core.last();
+    spdlog::info("resumed at step {} from the plant's snapshot: E = {:.6f} J (hover {:.3f}, take-off {:.3f}, cruise {:.3f}, landing {:.3f}), "
+                 "SoC = {:.9f}, EPM cruise energy {:.6f} J, ground distance {:.6f} m; replayed {} plant states{} up to step {}",
+                 snap.out.step, o.energy_eq28_J, o.energy_phase_eq28_J[0], o.energy_phase_eq28_J[1], o.energy_phase_eq28_J[2],
+                 o.energy_phase_eq28_J[3], o.state_of_charge, o.energy_cruise_epm_J, o.ground_distance_m, replayed,
+                 bridged ? fmt::format(" ({} after holes, bridged by the plant's integral)", bridged) : std::string(), o.step);
+    return true;
+  };
+  ctx.participant.reader<ecoflight::MonitorResumePubSubType>(edds::topic::kMonitorResume, edds::QosClass::Latched,
+                                                             [&](const ecoflight::MonitorResume& r) {
+    if (r.for_instance() != self) return;
+    std::lock_guard lock(mutex);
+    if (!core.started()) resume = r;
+  });
   ctx.participant.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState,
                                                           ctx.config.cosim.sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry,
                                                           [&](const ecoflight::PlantState& s) {
@@ -60,11 +167,18 @@ int run(edds::ServiceContext& ctx) {
     in.ground_speed_mps = s.ground_speed_mps();
     in.mode = static_cast<int>(s.mode());
     in.phase = static_cast<int>(s.phase());
+    in.energy_cvode_eq28_J = s.energy_cvode_eq28_J();
     std::lock_guard lock(mutex);
-    auto r = core.update(in);
+    if (!core.started() && in.step > 0 && !resume_before(in)) return;
+    // After a resume in real time the first live state may follow a hole: bridged (plant's integral).
+    // Other holes (samples lost on the way) are integrated over as one step, approximately: counted.
+    const bool gap = core.started() && in.step > core.last().step + 1;
+    if (gap) ++holes, missed += in.step - core.last().step - 1;
+    const bool hole = gap && !lockstep && resume.has_value();
+    auto r = hole ? core.bridge(in) : core.update(in);
+    resume.reset();
     if (!r) return;  // older than what we already processed
-    auto msg = to_msg(r->out, vid);
-    if (!writer.write(msg)) spdlog::warn("DDS refused energy state of step {}", msg.step());
+    emit();
     if (r->fresh) ctx.heartbeat.progress(r->out.step, r->out.sim_time_ns);
   });
   ctx.heartbeat.set(edds::Heartbeat::State::Running, "");
@@ -74,8 +188,9 @@ int run(edds::ServiceContext& ctx) {
   std::lock_guard lock(mutex);
   const auto& o = core.last();
   if (plant.ended())
-    spdlog::info("plant {} at step {}; last energy step {}: eq28 energy {:.6f} J, model EPM {:.4f} J/m at {:.4f} m/s",
-                 plant.state_name(), plant.final_step(), o.step, o.energy_eq28_J, o.epm_model_Jpm, o.airspeed_mps);
+    spdlog::info("plant {} at step {}; last energy step {}: eq28 energy {:.6f} J, model EPM {:.4f} J/m at {:.4f} m/s; {} holes in the "
+                 "plant states ({} states never received)",
+                 plant.state_name(), plant.final_step(), o.step, o.energy_eq28_J, o.epm_model_Jpm, o.airspeed_mps, holes, missed);
   if (plant.exit_code() != exit_code::kOk) {  // said in the log and in the final heartbeat (a restarted plant reads it)
     spdlog::error("{}; stopping", plant.message());
     ctx.heartbeat.set(edds::Heartbeat::State::Error, plant.message(), plant.exit_code());

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -58,6 +60,93 @@ ecoflight::PlantState to_msg(const PlantSample& s, std::uint32_t vehicle) {
   return m;
 }
 
+ecoflight::PlantSampleRecord to_record(const PlantSample& s) {
+  ecoflight::PlantSampleRecord r;
+  r.step(s.step);
+  r.sim_time_ns(s.sim_time_ns);
+  r.x(s.x);
+  r.last_input_radps2(s.last_input_radps2);
+  r.airspeed_mps(s.airspeed_mps);
+  r.ground_speed_mps(s.ground_speed_mps);
+  r.energy_cvode_eq28_J(s.energy_cvode_eq28_J);
+  r.mode(static_cast<ecoflight::FlightMode>(static_cast<int>(s.mode)));
+  r.phase(static_cast<ecoflight::FlightPhase>(static_cast<int>(s.phase)));
+  return r;
+}
+
+/// What a restarted energy monitor or cruise regulator continues from (docs/reliability.md,
+/// restart): the newest output the plant received from each, with the writer instance it came
+/// from, and for the monitor the plant's own states since that output's step. A follower instance
+/// heard (heartbeat) that has not answered yet is handed its snapshot, on the first heartbeat and at
+/// every lockstep re-send while the plant waits.
+class ResumeKeeper {
+ public:
+  static constexpr std::size_t kMaxSamples = 1024;  // real time: a longer hole is bridged by the monitor (about 210 kB)
+
+  void on_energy(const ecoflight::EnergyState& e, std::uint64_t instance) {
+    std::lock_guard l(m_);
+    if (energy_ && e.step() < energy_->step() && instance == energy_instance_) return;
+    energy_ = e, energy_instance_ = instance;
+    while (samples_.size() > 1 && samples_.front().step() < e.step()) samples_.pop_front();
+  }
+  void on_command(const ecoflight::AirspeedCommand& c, std::uint64_t instance) {
+    std::lock_guard l(m_);
+    if (command_ && c.step() < command_->step() && instance == command_instance_) return;
+    command_ = c, command_instance_ = instance;
+  }
+  void on_sample(const PlantSample& s) {
+    std::lock_guard l(m_);
+    if (!samples_.empty() && s.step <= samples_.back().step()) return;  // a re-send
+    samples_.push_back(to_record(s));
+    // Keep the state of the snapshot's step (the monitor's previous input) and the newest ones.
+    if (samples_.size() > kMaxSamples) samples_.erase(samples_.begin() + 1);
+    if (!energy_) while (samples_.size() > 1) samples_.pop_front();
+  }
+  /// A heartbeat of `service` from `instance`: true when it is another instance than the last one heard.
+  bool heard(const std::string& service, std::uint64_t instance) {
+    std::lock_guard l(m_);
+    auto [it, fresh] = heard_.try_emplace(service, instance);
+    if (!fresh && it->second == instance) return false;
+    it->second = instance;
+    return true;
+  }
+  /// The snapshots owed: for each follower whose newest instance has not answered yet.
+  std::optional<ecoflight::MonitorResume> monitor_owed(std::uint32_t vid) {
+    std::lock_guard l(m_);
+    const auto it = heard_.find("energy_monitor");
+    if (it == heard_.end() || (energy_ && energy_instance_ == it->second)) return std::nullopt;
+    ecoflight::MonitorResume r;
+    r.vehicle_id(vid);
+    if (!samples_.empty()) r.step(samples_.back().step()), r.sim_time_ns(samples_.back().sim_time_ns());
+    r.for_instance(it->second);
+    r.snapshot_valid(energy_.has_value());
+    if (energy_) r.snapshot(*energy_);
+    r.samples().assign(samples_.begin(), samples_.end());
+    return r;
+  }
+  std::optional<ecoflight::RegulatorResume> regulator_owed(std::uint32_t vid, std::uint64_t step, std::int64_t time_ns) {
+    std::lock_guard l(m_);
+    const auto it = heard_.find("cruise_regulator");
+    if (it == heard_.end() || (command_ && command_instance_ == it->second)) return std::nullopt;
+    ecoflight::RegulatorResume r;
+    r.vehicle_id(vid);
+    r.step(step), r.sim_time_ns(time_ns);
+    r.for_instance(it->second);
+    r.snapshot_valid(command_.has_value());
+    if (command_) r.snapshot(*command_);
+    return r;
+  }
+
+ private:
+  std::mutex m_;
+  std::optional<ecoflight::EnergyState> energy_;
+  std::uint64_t energy_instance_ = 0;
+  std::optional<ecoflight::AirspeedCommand> command_;
+  std::uint64_t command_instance_ = 0;
+  std::deque<ecoflight::PlantSampleRecord> samples_;
+  std::map<std::string, std::uint64_t> heard_;
+};
+
 int run(edds::ServiceContext& ctx) {
   const Config& cfg = ctx.config;
   const SimConfig& sim = cfg.cosim.sim;
@@ -70,9 +159,36 @@ int run(edds::ServiceContext& ctx) {
   // wait for it every step, only where its output is consumed (the regulator's ticks).
   auto state_writer = ctx.participant.writer<ecoflight::PlantStatePubSubType>(
       edds::topic::kPlantState, sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry);
+  ResumeKeeper resume;
+  auto monitor_resume_writer = ctx.participant.writer<ecoflight::MonitorResumePubSubType>(edds::topic::kMonitorResume, edds::QosClass::Latched);
+  auto regulator_resume_writer =
+      ctx.participant.writer<ecoflight::RegulatorResumePubSubType>(edds::topic::kRegulatorResume, edds::QosClass::Latched);
+  std::mutex sample_mutex;  // core.sample() is read by the loop thread and by the status listener
+  PlantSample current = core.sample();
   auto publish = [&] {
-    auto msg = to_msg(core.sample(), vid);
+    const PlantSample s = core.sample();
+    {
+      std::lock_guard l(sample_mutex);
+      current = s;
+    }
+    resume.on_sample(s);
+    auto msg = to_msg(s, vid);
     if (!state_writer.write(msg)) spdlog::warn("DDS refused plant state of step {}", msg.step());
+  };
+  // Hands a follower instance that has not answered yet (a restarted one) its snapshot.
+  auto publish_resumes = [&] {
+    if (auto r = resume.monitor_owed(vid)) {
+      if (!monitor_resume_writer.write(*r)) spdlog::warn("DDS refused the energy monitor's resume snapshot");
+    }
+    std::uint64_t step = 0;
+    std::int64_t time_ns = 0;
+    {
+      std::lock_guard l(sample_mutex);
+      step = current.step, time_ns = current.sim_time_ns;
+    }
+    if (auto r = resume.regulator_owed(vid, step, time_ns)) {
+      if (!regulator_resume_writer.write(*r)) spdlog::warn("DDS refused the cruise regulator's resume snapshot");
+    }
   };
   // Step 0 may also wait for passive subscribers (the recorder), so they see the whole run. Once
   // that many have matched the condition holds (a reader leaving later, e.g. another vehicle's
@@ -88,7 +204,7 @@ int run(edds::ServiceContext& ctx) {
 
   Inbox in;
   lockstep::Timing timing{sim.lockstep_timeout_s, sim.startup_timeout_s, sim.lockstep_resend_s, sim.busy_timeout_s,
-                          sim.liveliness_timeout_s};
+                          sim.liveliness_timeout_s, sim.lockstep_rejoin_timeout_s};
   lockstep::StepLoop::Hooks hooks;
   hooks.publish = publish;
   hooks.apply_inputs = [&] {
@@ -120,6 +236,8 @@ int run(edds::ServiceContext& ctx) {
   hooks.waiting = [&](bool waiting, const std::string& detail) {
     ctx.heartbeat.set(waiting ? edds::Heartbeat::State::Waiting : edds::Heartbeat::State::Running, detail);
   };
+  hooks.resend = [&](const std::vector<std::string>&) { publish_resumes(); };
+  hooks.silent = [&](const std::string& text) { spdlog::warn("step {}: {}", core.clock().step(), text); };
   lockstep::StepLoop loop(timing, lockstep, core.clock().step_ns(), sim.speed_factor, sim.realtime_max_lag_s, hooks);
   if (lockstep) {
     const auto waits = split_list(sim.lockstep_wait_for);
@@ -145,13 +263,18 @@ int run(edds::ServiceContext& ctx) {
 
   auto& P = ctx.participant;
   edds::ReaderScope reader_scope(ctx.participant);  // readers die before the state they capture
-  P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
-                                             [&](const ecoflight::EnergyState& e) { loop.report("energy_monitor", e.step()); });
+  P.reader_with_info<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
+                                                       [&](const ecoflight::EnergyState& e, const eprosima::fastdds::dds::SampleInfo& info) {
+                                                         resume.on_energy(e, edds::writer_instance(info));
+                                                         loop.report("energy_monitor", e.step());
+                                                       });
   // The recorder acknowledges the last step it wrote completely (it answers re-sends too).
   if (loop.watches("recorder"))
     P.reader<ecoflight::ServiceStatusPubSubType>(edds::topic::kRecorderProgress, edds::QosClass::Telemetry,
                                                  [&](const ecoflight::ServiceStatus& s) { loop.report("recorder", s.step()); });
-  P.reader<ecoflight::AirspeedCommandPubSubType>(edds::topic::kAirspeedCommand, edds::QosClass::Command, [&](const ecoflight::AirspeedCommand& c) {
+  P.reader_with_info<ecoflight::AirspeedCommandPubSubType>(edds::topic::kAirspeedCommand, edds::QosClass::Command,
+                                                           [&](const ecoflight::AirspeedCommand& c, const eprosima::fastdds::dds::SampleInfo& info) {
+    resume.on_command(c, edds::writer_instance(info));
     loop.locked([&] { in.airspeed = std::make_pair(c.airspeed_mps(), c.sim_time_ns()); });
     loop.report("cruise_regulator", c.step());
   });
@@ -199,8 +322,11 @@ int run(edds::ServiceContext& ctx) {
             spdlog::warn("another plant with vehicle id {} appeared on this domain and prefix (at its step {})", vid, s.step());
           return;
         }
+        const std::uint64_t from = edds::writer_instance(info);
+        // A new instance of a follower with state (a restart, or the first start): its snapshot.
+        if ((service == "energy_monitor" || service == "cruise_regulator") && resume.heard(service, from)) publish_resumes();
         if (!loop.watches(service)) return;
-        loop.heartbeat(service, edds::peer_state_of(static_cast<int>(s.state()), true), s.detail().to_string());
+        loop.heartbeat(service, edds::peer_state_of(static_cast<int>(s.state()), true), s.detail().to_string(), from);
       },
       16);
   auto must_stop = [&] {

@@ -63,6 +63,9 @@ inline constexpr const char* kTrajectoryReply = "ecoflight/trajectory/reply";
 inline constexpr const char* kMissionState = "ecoflight/mission/state";
 /// ServiceStatus of the recorder: `step` = the last step it wrote completely (lockstep ack).
 inline constexpr const char* kRecorderProgress = "ecoflight/recorder/progress";
+/// The plant's resume snapshots for a restarted monitor / regulator (MonitorResume, RegulatorResume).
+inline constexpr const char* kMonitorResume = "ecoflight/plant/resume/energy_monitor";
+inline constexpr const char* kRegulatorResume = "ecoflight/plant/resume/cruise_regulator";
 }  // namespace topic
 
 /// The three QoS classes of docs/topics.md.
