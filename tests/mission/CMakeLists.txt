@@ -43,3 +43,26 @@ set_tests_properties(mission_optimizer_killed PROPERTIES
 # The local launcher's exit codes and teardown.
 add_test(NAME mission_launcher COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launcher.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(mission_launcher PROPERTIES TIMEOUT 120 LABELS "mission;multiprocess" RESOURCE_LOCK cosim_cpu)
+
+# Issue 9 §1: kill -9 and restart the energy monitor, the cruise regulator and the recorder during
+# the cruise of the whole mission (1 km route), against an uninterrupted run; on UDP only (a
+# restarted process must not reuse a dead one's shared-memory port: docs/reliability.md).
+add_executable(ecoflight_restart_multiprocess_tests test_restart_multiprocess.cpp)
+target_link_libraries(ecoflight_restart_multiprocess_tests PRIVATE ecoflight::dds ecoflight_strict_gtest_main ecoflight_warnings)
+add_dependencies(ecoflight_restart_multiprocess_tests ${MISSION_SERVICES} ecoflight-recorder)
+target_compile_definitions(ecoflight_restart_multiprocess_tests PRIVATE
+  ECOFLIGHT_PLANT_BIN="$<TARGET_FILE:ecoflight-plant>"
+  ECOFLIGHT_MONITOR_BIN="$<TARGET_FILE:ecoflight-energy-monitor>"
+  ECOFLIGHT_REGULATOR_BIN="$<TARGET_FILE:ecoflight-cruise-regulator>"
+  ECOFLIGHT_MISSION_BIN="$<TARGET_FILE:ecoflight-mission>"
+  ECOFLIGHT_OPTIMIZER_BIN="$<TARGET_FILE:ecoflight-trajectory-optimizer>"
+  ECOFLIGHT_RECORDER_BIN="$<TARGET_FILE:ecoflight-recorder>"
+  ECOFLIGHT_STATUS_BIN="$<TARGET_FILE:ecoflight-status>"
+  ECOFLIGHT_MISSION_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/mission.yaml"
+  ECOFLIGHT_MISSION_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/runs")
+# One ctest for the three lockstep cases (they share the uninterrupted run), one for real time.
+add_test(NAME mission_restart_lockstep COMMAND ecoflight_restart_multiprocess_tests --gtest_filter=Restart.*)
+add_test(NAME mission_restart_realtime COMMAND ecoflight_restart_multiprocess_tests --gtest_filter=RestartRealTime.*)
+set_tests_properties(mission_restart_lockstep mission_restart_realtime PROPERTIES TIMEOUT 900 LABELS "mission;multiprocess;restart"
+                     RESOURCE_LOCK cosim_cpu
+                     ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
