@@ -77,7 +77,9 @@ EnergyMonitorCore::Snapshot from_msg(const ecoflight::EnergyState& m) {
   return snap;
 }
 
-MonitorInput input_of(const ecoflight::PlantSampleRecord& s) {
+/// The monitor's input from a PlantState or from the plant's PlantSampleRecord (same field names).
+template <class Sample>
+MonitorInput input_of(const Sample& s) {
   MonitorInput in;
   in.step = s.step();
   in.sim_time_ns = s.sim_time_ns();
@@ -158,16 +160,7 @@ int run(edds::ServiceContext& ctx) {
   ctx.participant.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState,
                                                           ctx.config.cosim.sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry,
                                                           [&](const ecoflight::PlantState& s) {
-    MonitorInput in;
-    in.step = s.step();
-    in.sim_time_ns = s.sim_time_ns();
-    in.x = s.x();
-    in.last_input_radps2 = s.last_input_radps2();
-    in.airspeed_mps = s.airspeed_mps();
-    in.ground_speed_mps = s.ground_speed_mps();
-    in.mode = static_cast<int>(s.mode());
-    in.phase = static_cast<int>(s.phase());
-    in.energy_cvode_eq28_J = s.energy_cvode_eq28_J();
+    const MonitorInput in = input_of(s);
     std::lock_guard lock(mutex);
     if (!core.started() && in.step > 0 && !resume_before(in)) return;
     // After a resume in real time the first live state may follow a hole: bridged (plant's integral).

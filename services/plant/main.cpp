@@ -36,19 +36,25 @@ struct Inbox {
   std::deque<TrajectoryReference> trajectories;
 };
 
-ecoflight::PlantState to_msg(const PlantSample& s, std::uint32_t vehicle) {
-  ecoflight::PlantState m;
-  m.vehicle_id(vehicle);
+/// The fields PlantState and PlantSampleRecord (the monitor's resume) share.
+template <class Msg>
+void set_common(const PlantSample& s, Msg& m) {
   m.sim_time_ns(s.sim_time_ns);
   m.step(s.step);
   m.x(s.x);
   m.last_input_radps2(s.last_input_radps2);
-  m.wind_mps(s.wind_mps);
   m.airspeed_mps(s.airspeed_mps);
   m.ground_speed_mps(s.ground_speed_mps);
   m.energy_cvode_eq28_J(s.energy_cvode_eq28_J);
   m.mode(static_cast<ecoflight::FlightMode>(static_cast<int>(s.mode)));
   m.phase(static_cast<ecoflight::FlightPhase>(static_cast<int>(s.phase)));
+}
+
+ecoflight::PlantState to_msg(const PlantSample& s, std::uint32_t vehicle) {
+  ecoflight::PlantState m;
+  m.vehicle_id(vehicle);
+  set_common(s, m);
+  m.wind_mps(s.wind_mps);
   m.airspeed_setpoint_mps(s.airspeed_setpoint_mps);
   m.motor_speed_saturated(s.motor_speed_saturated);
   m.on_ground(s.on_ground);
@@ -62,15 +68,7 @@ ecoflight::PlantState to_msg(const PlantSample& s, std::uint32_t vehicle) {
 
 ecoflight::PlantSampleRecord to_record(const PlantSample& s) {
   ecoflight::PlantSampleRecord r;
-  r.step(s.step);
-  r.sim_time_ns(s.sim_time_ns);
-  r.x(s.x);
-  r.last_input_radps2(s.last_input_radps2);
-  r.airspeed_mps(s.airspeed_mps);
-  r.ground_speed_mps(s.ground_speed_mps);
-  r.energy_cvode_eq28_J(s.energy_cvode_eq28_J);
-  r.mode(static_cast<ecoflight::FlightMode>(static_cast<int>(s.mode)));
-  r.phase(static_cast<ecoflight::FlightPhase>(static_cast<int>(s.phase)));
+  set_common(s, r);
   return r;
 }
 

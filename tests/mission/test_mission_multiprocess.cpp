@@ -31,19 +31,8 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using test_support::Process;
 using test_support::read_file;
+using test_support::read_summary;
 using test_support::tail;
-
-std::map<std::string, std::string> read_summary(const fs::path& p) {
-  std::map<std::string, std::string> m;
-  std::ifstream f(p);
-  std::string line;
-  std::getline(f, line);  // header
-  while (std::getline(f, line)) {
-    const auto c = line.find(',');
-    if (c != std::string::npos) m[line.substr(0, c)] = line.substr(c + 1);
-  }
-  return m;
-}
 
 /// One mission: its directory, config, DDS domain and prefix, and the service processes.
 class MissionRun {

@@ -33,19 +33,8 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using test_support::Process;
 using test_support::read_file;
+using test_support::read_summary;
 using test_support::tail;
-
-std::map<std::string, std::string> read_summary(const fs::path& p) {
-  std::map<std::string, std::string> m;
-  std::ifstream f(p);
-  std::string line;
-  std::getline(f, line);
-  while (std::getline(f, line)) {
-    const auto c = line.find(',');
-    if (c != std::string::npos) m[line.substr(0, c)] = line.substr(c + 1);
-  }
-  return m;
-}
 
 /// The first column (step) of every data row of a recorder CSV.
 std::vector<std::uint64_t> steps_of(const fs::path& p) {

@@ -2,6 +2,9 @@
 #pragma once
 
 #include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -31,6 +34,19 @@ inline std::vector<std::string> lines_with(const std::string& text, const std::s
   for (std::string l; std::getline(in, l);)
     if (l.find(needle) != std::string::npos) out.push_back(l);
   return out;
+}
+
+/// A two-column `key,value` CSV with a header (the mission's summary.csv) as a map.
+inline std::map<std::string, std::string> read_summary(const std::filesystem::path& p) {
+  std::map<std::string, std::string> m;
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);  // header
+  while (std::getline(f, line)) {
+    const auto c = line.find(',');
+    if (c != std::string::npos) m[line.substr(0, c)] = line.substr(c + 1);
+  }
+  return m;
 }
 
 }  // namespace ecoflight::test_support
