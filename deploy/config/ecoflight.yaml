@@ -61,7 +61,8 @@ sim:
   end_with: ""  # [-] Comma-separated services whose end ends the plant's run in either time mode (FINISHED: normally; ERROR/STOPPED: exit 13), e.g. mission
   plant_state_reliable: false  # [-] PlantState is sent reliably, so the energy monitor gets every step without the plant waiting for it each time: lockstep then waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results are bit-identical
   busy_timeout_s: 300  # [s] Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long
-  liveliness_timeout_s: 5  # [s] A waited-for participant whose heartbeat is older than this is not working; after sim.lockstep_timeout_s the plant gives up
+  liveliness_timeout_s: 5  # [s] A waited-for participant whose heartbeat is older than this is silent (maybe killed): the plant waits for its restart
+  lockstep_rejoin_timeout_s: 60  # [s] Lockstep: a waited-for participant silent this long after its last heartbeat (killed, not restarted) ends the run (exit 11); a restarted instance within it resumes from the plant's snapshot and answers the pending step
   realtime_max_lag_s: 1  # [s] Realtime: behind schedule by more than this, the plant re-anchors its schedule instead of catching up in a burst (0: never)
   peer_timeout_s: 10  # [s] Followers (monitor, regulator, recorder, mission): the plant's heartbeat silent this long, or a restarted plant, ends them with exit 14
   peer_startup_timeout_s: 600  # [s] Followers: no heartbeat of a plant at all within this long after their start ends them with exit 14
