@@ -136,6 +136,9 @@ int main(int argc, char** argv) {
                   x.status.detail().c_str());
     }
     return seen.empty() ? exit_code::kNotReady : exit_code::kOk;
+  } catch (const ConfigError& e) {  // DDS-Security credentials (ECOFLIGHT_SECURITY_DIR)
+    std::cerr << "ecoflight-status: " << e.what() << "\n";
+    return exit_code::kConfig;
   } catch (const edds::DdsError& e) {
     std::cerr << "ecoflight-status: " << e.what() << "\n";
     return exit_code::kDds;

@@ -7,7 +7,12 @@
 #include <array>
 #include <charconv>
 #include <cstdlib>
+#include <fstream>
 #include <limits>
+
+#include <spdlog/spdlog.h>
+
+#include "ecoflight/config.hpp"
 
 namespace ecoflight::dds {
 
@@ -107,6 +112,40 @@ fdds::DataReaderQos reader_qos(const fdds::DataReaderQos& base, QosClass c, int 
   return q;
 }
 
+std::string apply_security(fdds::DomainParticipantQos& qos, const std::string& participant_name) {
+  const char* dir = std::getenv("ECOFLIGHT_SECURITY_DIR");
+  if (!dir) return {};
+  const std::string origin = "DDS-Security";
+  if (!*dir) throw ConfigError("", "environment variable ECOFLIGHT_SECURITY_DIR is set but empty (unset it to run without DDS-Security)", origin);
+  std::string identity = participant_name.rfind("ecoflight-", 0) == 0 ? participant_name.substr(10) : participant_name;
+  if (const char* id = std::getenv("ECOFLIGHT_SECURITY_IDENTITY")) {
+    if (!*id) throw ConfigError("", "environment variable ECOFLIGHT_SECURITY_IDENTITY is set but empty", origin);
+    identity = id;
+  }
+  if (identity.empty() || identity.find('/') != std::string::npos || identity == "." || identity == "..")
+    throw ConfigError("", "'" + identity + "' is not an identity name (a directory of ECOFLIGHT_SECURITY_DIR)", origin);
+  const std::string base = std::string(dir) + "/" + identity + "/";
+  // Checked here so that a missing file is named; Fast DDS itself only says that it failed.
+  const auto file = [&](const char* leaf) {
+    const std::string path = base + leaf;
+    if (!std::ifstream(path).good())
+      throw ConfigError("", "cannot read " + path + " (identity '" + identity + "' in ECOFLIGHT_SECURITY_DIR=" + dir +
+                                "; deploy/security/make-pki.sh makes it)", origin);
+    return "file://" + path;
+  };
+  auto& props = qos.properties().properties();
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file("identity_ca.pem"));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file("cert.pem"));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file("key.pem"));
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file("permissions_ca.pem"));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s"));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file("permissions.p7s"));
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  return base;
+}
+
 Participant::Participant(const Settings& settings, const std::string& name) : settings_(settings) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Honours FASTRTPS_DEFAULT_PROFILES_FILE (and DEFAULT_FASTRTPS_PROFILES.xml): the default
@@ -114,8 +153,15 @@ Participant::Participant(const Settings& settings, const std::string& name) : se
   factory->load_profiles();
   fdds::DomainParticipantQos pq = factory->get_default_participant_qos();
   pq.name(name);
+  const std::string security = apply_security(pq, name);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(settings_.domain_id), pq);
+  if (!participant_ && !security.empty())
+    throw ConfigError("", "Fast DDS refused the credentials in " + security +
+                              " (expired or foreign certificate, key not matching it, a document not signed by the "
+                              "permissions CA, or no grant for this identity: its log above says which)",
+                      "DDS-Security");
   if (!participant_) throw DdsError("cannot create a DDS participant on domain " + std::to_string(settings_.domain_id));
+  if (!security.empty()) spdlog::info("DDS-Security on: PKI-DH, Access-Permissions, AES-GCM-GMAC with {}", security);
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) {

@@ -197,6 +197,8 @@ int main(int argc, char** argv) {
     if (code == exit_code::kTrajectoryInvalid) return fail(code, "request rejected: " + r.reason);
     if (code == exit_code::kTrajectoryBusy) return fail(code, "service busy, retry later: " + r.reason);
     return fail(code, std::string(to_string(r.status)) + ": " + r.reason);
+  } catch (const ConfigError& e) {  // DDS-Security credentials (ECOFLIGHT_SECURITY_DIR)
+    return fail(exit_code::kConfig, e.what());
   } catch (const edds::DdsError& e) {
     return fail(exit_code::kDds, e.what());
   } catch (const std::exception& e) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -127,6 +128,17 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   std::optional<std::uint32_t> vehicle_;
   InfoCallback cb_;
 };
+
+/// DDS-Security (docs/security.md). When ECOFLIGHT_SECURITY_DIR is set, adds to `qos` the dds.sec.*
+/// properties of PKI-DH authentication, Access-Permissions access control and AES-GCM-GMAC
+/// encryption with the files of one identity in `<dir>/<identity>/` (identity_ca.pem, cert.pem,
+/// key.pem, permissions_ca.pem, governance.p7s, permissions.p7s; deploy/security/make-pki.sh makes
+/// them). The identity is ECOFLIGHT_SECURITY_IDENTITY when set, else `participant_name` without its
+/// "ecoflight-" ("ecoflight-plant": plant). Returns the identity directory, empty when security is
+/// off. A variable set but empty, or a file missing or unreadable, is a ConfigError naming it (the
+/// services exit with exit_code::kConfig); bad contents are found by Fast DDS when the participant
+/// is created (the Participant then throws a ConfigError naming the directory).
+std::string apply_security(eprosima::fastdds::dds::DomainParticipantQos& qos, const std::string& participant_name);
 
 /// One DomainParticipant with one publisher and one subscriber; owns every topic, reader and writer.
 class Participant {

@@ -1,0 +1,271 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- ecoflight's domain permissions (DDS-Security 1.1, section 9.4.1.3): one grant per identity,
+     each allowed only the topics its service publishes and subscribes (docs/topics.md; the code's
+     names are in common/include/ecoflight/dds/participant.hpp). Topic names carry a configurable
+     prefix (dds.topic_prefix, ECOFLIGHT_TOPIC_PREFIX), hence the leading '*'. Everything not
+     allowed is denied. make-pki.sh fills in the validity (@NOT_BEFORE@, @NOT_AFTER@: the
+     certificates') and signs the result with the permissions CA into OUTDIR/<identity>/permissions.p7s. -->
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <!-- plant: the physics: publishes its state and heartbeat; reads the commands, the monitor's energy (lockstep gate), the recorder's progress, the plans and the heartbeats of the participants it waits for -->
+    <grant name="plant">
+      <subject_name>CN=plant,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <publish>
+          <topics>
+            <topic>*ecoflight/plant/state</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/energy/state</topic>
+            <topic>*ecoflight/recorder/progress</topic>
+            <topic>*ecoflight/cmd/airspeed</topic>
+            <topic>*ecoflight/cmd/mode</topic>
+            <topic>*ecoflight/cmd/motor</topic>
+            <topic>*ecoflight/trajectory/reply</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+    <!-- energy_monitor: reads the plant's state, publishes eq. (28) energy -->
+    <grant name="energy_monitor">
+      <subject_name>CN=energy_monitor,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <publish>
+          <topics>
+            <topic>*ecoflight/energy/state</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/plant/state</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+    <!-- cruise_regulator: reads the energy state, publishes airspeed commands -->
+    <grant name="cruise_regulator">
+      <subject_name>CN=cruise_regulator,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <publish>
+          <topics>
+            <topic>*ecoflight/cmd/airspeed</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/energy/state</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+    <!-- mission: publishes mode commands, plan requests and its state; reads telemetry and plans -->
+    <grant name="mission">
+      <subject_name>CN=mission,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <publish>
+          <topics>
+            <topic>*ecoflight/cmd/mode</topic>
+            <topic>*ecoflight/trajectory/request</topic>
+            <topic>*ecoflight/mission/state</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/plant/state</topic>
+            <topic>*ecoflight/energy/state</topic>
+            <topic>*ecoflight/trajectory/reply</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+    <!-- trajectory_optimizer: answers plan requests -->
+    <grant name="trajectory_optimizer">
+      <subject_name>CN=trajectory_optimizer,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <publish>
+          <topics>
+            <topic>*ecoflight/trajectory/reply</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/trajectory/request</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+    <!-- recorder: reads everything it writes to CSV; publishes its lockstep progress -->
+    <grant name="recorder">
+      <subject_name>CN=recorder,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <publish>
+          <topics>
+            <topic>*ecoflight/recorder/progress</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/plant/state</topic>
+            <topic>*ecoflight/energy/state</topic>
+            <topic>*ecoflight/cmd/airspeed</topic>
+            <topic>*ecoflight/cmd/mode</topic>
+            <topic>*ecoflight/mission/state</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+    <!-- status: ecoflight-status: reads heartbeats only -->
+    <grant name="status">
+      <subject_name>CN=status,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+    <!-- plan-client: ecoflight-plan-client: one request, one reply; reads the service's heartbeat -->
+    <grant name="plan-client">
+      <subject_name>CN=plan-client,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <publish>
+          <topics>
+            <topic>*ecoflight/trajectory/request</topic>
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/trajectory/reply</topic>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+    <!-- intruder: a valid identity with almost no rights, for the negative test (tests/security): it may read heartbeats and nothing else -->
+    <grant name="intruder">
+      <subject_name>CN=intruder,O=ecoflight</subject_name>
+      <validity>
+        <not_before>@NOT_BEFORE@</not_before>
+        <not_after>@NOT_AFTER@</not_after>
+      </validity>
+      <allow_rule>
+        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+        <subscribe>
+          <topics>
+            <topic>*ecoflight/status</topic>
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>

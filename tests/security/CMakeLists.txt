@@ -1,0 +1,33 @@
+# DDS-Security suite (issue 9, docs/security.md): the services with the secured profile, made by
+# deploy/security/make-pki.sh into the build directory at test time; intruders without
+# credentials (a Fast DDS program and the Cyclone DDS program of tests/cosim) and with a valid
+# identity but no permissions. One ctest per case, serialised with the other CPU-heavy
+# multi-process runs (RESOURCE_LOCK cosim_cpu).
+find_program(ECOFLIGHT_OPENSSL openssl REQUIRED)
+add_executable(ecoflight_intruder intruder.cpp)
+target_link_libraries(ecoflight_intruder PRIVATE ecoflight::dds ecoflight_warnings)
+
+add_executable(ecoflight_security_tests test_security.cpp)
+target_link_libraries(ecoflight_security_tests PRIVATE ecoflight::dds ecoflight_strict_gtest_main ecoflight_warnings)
+add_dependencies(ecoflight_security_tests ecoflight-plant ecoflight-energy-monitor ecoflight-cruise-regulator ecoflight_intruder
+                 ecoflight_cyclone_reader)
+target_compile_definitions(ecoflight_security_tests PRIVATE
+  ECOFLIGHT_PLANT_BIN="$<TARGET_FILE:ecoflight-plant>"
+  ECOFLIGHT_ENERGY_MONITOR_BIN="$<TARGET_FILE:ecoflight-energy-monitor>"
+  ECOFLIGHT_CRUISE_REGULATOR_BIN="$<TARGET_FILE:ecoflight-cruise-regulator>"
+  ECOFLIGHT_INTRUDER_BIN="$<TARGET_FILE:ecoflight_intruder>"
+  ECOFLIGHT_CYCLONE_READER="$<TARGET_FILE:ecoflight_cyclone_reader>"
+  ECOFLIGHT_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-pki.sh"
+  ECOFLIGHT_FIG7_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/cosim_fig7.yaml"
+  ECOFLIGHT_SECURITY_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/runs")
+foreach(entry security_bad_credentials:BadOrMissingCredentialsExit3NamingTheFile
+              security_lockstep_totals:SecuredLockstepCruiseGivesTheSameTotalsAsUnsecured
+              security_control_unsecured:WithoutSecurityTheIntruderReadsTelemetryAndCommandsThePlant
+              security_unauthenticated:UnauthenticatedFastDdsAndCycloneIntrudersNeitherReadNorCommand
+              security_no_permission:AValidIdentityIsRefusedTheTopicsItHasNoPermissionFor)
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 name)
+  list(GET entry 1 gtest_case)
+  add_test(NAME ${name} COMMAND ecoflight_security_tests --gtest_filter=Security.${gtest_case})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "security;multiprocess" RESOURCE_LOCK cosim_cpu)
+endforeach()
