@@ -31,3 +31,13 @@ foreach(entry security_bad_credentials:BadOrMissingCredentialsExit3NamingTheFile
   add_test(NAME ${name} COMMAND ecoflight_security_tests --gtest_filter=Security.${gtest_case})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "security;multiprocess" RESOURCE_LOCK cosim_cpu)
 endforeach()
+
+# The whole mission through the local launcher, without and with --secure: same totals.
+add_test(NAME security_mission COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/secure_mission.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/runs)
+set_tests_properties(security_mission PROPERTIES TIMEOUT 900 LABELS "security;mission;multiprocess" RESOURCE_LOCK cosim_cpu)
+
+# The Kubernetes variant: Secrets per identity, mounted only where they are used (offline check).
+add_test(NAME security_k8s_manifest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/k8s_secure_manifest.sh ${PROJECT_SOURCE_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/runs)
+set_tests_properties(security_k8s_manifest PROPERTIES TIMEOUT 120 LABELS "security;deploy" SKIP_RETURN_CODE 77)
