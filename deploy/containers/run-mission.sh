@@ -12,6 +12,12 @@
 # Exit code: 0 when every service ended normally; 40 + N when service N failed first (1 plant,
 # 2 energy_monitor, 3 cruise_regulator, 4 mission, 5 trajectory_optimizer, 6 discovery server; its
 # own exit code is printed); 4 when a service did not come up; 2 bad usage; 3 no podman; 130 interrupted.
+#
+# --secure DIR: DDS-Security (docs/security.md). Each container gets only its own identity,
+# DIR/<service>/ (deploy/security/make-pki.sh DIR), mounted read-only at
+# /etc/ecoflight/security/<service>, and ECOFLIGHT_SECURITY_DIR=/etc/ecoflight/security. The Discovery
+# Server has no identity (fast-discovery-server is not secured here), so --secure needs
+# --discovery multicast.
 set -uo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 ECOFLIGHT_LOG_TAG=containers
@@ -22,6 +28,7 @@ NAME=ecoflight-$$
 DISCOVERY=server
 KEEP=0
 READY_TIMEOUT=90
+SECURE_DIR=""
 usage() {
   sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
   cat <<EOF
@@ -34,6 +41,7 @@ usage: run-mission.sh [-c CONFIG] [-o OUT] [--image IMAGE] [--name NAME] [--disc
   --discovery MODE       server (default): a Discovery Server container; multicast: Fast DDS' simple discovery
   --ready-timeout S      seconds to wait for the heartbeats (default 90)
   --keep                 leave the stopped containers and the network (for podman logs / inspect)
+  --secure DIR           DDS-Security with the credentials in DIR (deploy/security/make-pki.sh DIR); needs --discovery multicast
 Environment: ECOFLIGHT_DOMAIN_ID, ECOFLIGHT_TOPIC_PREFIX, ECOFLIGHT_VEHICLE_ID, ECOFLIGHT_LOG_LEVEL reach every container.
 EOF
 }
@@ -46,6 +54,7 @@ while [ $# -gt 0 ]; do
     --discovery) DISCOVERY=$2; shift 2 ;;
     --ready-timeout) READY_TIMEOUT=$2; shift 2 ;;
     --keep) KEEP=1; shift ;;
+    --secure) SECURE_DIR=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) clog "unknown argument '$1'"; usage >&2; exit 2 ;;
   esac
@@ -53,6 +62,13 @@ done
 require_podman
 [ -f "$CONFIG" ] || { clog "no config file '$CONFIG'"; exit 2; }
 case "$DISCOVERY" in server|multicast) ;; *) clog "--discovery is server or multicast"; exit 2 ;; esac
+if [ -n "$SECURE_DIR" ]; then
+  [ "$DISCOVERY" = multicast ] || { clog "--secure needs --discovery multicast (the Discovery Server has no DDS-Security identity)"; exit 2; }
+  for svc in plant energy_monitor cruise_regulator mission trajectory_optimizer status; do
+    [ -s "$SECURE_DIR/$svc/permissions.p7s" ] || { clog "no credentials for $svc in $SECURE_DIR: run deploy/security/make-pki.sh $SECURE_DIR"; exit 2; }
+  done
+  SECURE_DIR=$(cd "$SECURE_DIR" && pwd)
+fi
 podman image exists "$ECOFLIGHT_IMAGE" || { clog "no image $ECOFLIGHT_IMAGE: run deploy/containers/build-image.sh"; exit 2; }
 OUT=${OUT:-${ECOFLIGHT_BUILD_DIR:-$ECOFLIGHT_ROOT/build}/results/containers-$(date +%Y%m%d-%H%M%S)}
 mkdir -p "$OUT/logs" "$OUT/report"
@@ -75,12 +91,23 @@ for v in ECOFLIGHT_DOMAIN_ID ECOFLIGHT_VEHICLE_ID ECOFLIGHT_LOG_LEVEL; do
   [ -n "${!v:-}" ] && ENV+=(-e "$v=${!v}")
 done
 [ "$DISCOVERY" = server ] && ENV+=(-e "ROS_DISCOVERY_SERVER=$NAME-discovery:11811")
+[ -n "$SECURE_DIR" ] && ENV+=(-e "ECOFLIGHT_SECURITY_DIR=/etc/ecoflight/security")
 STARTED=()
+# The identities a container may read: its service's; the mission's also the readiness tool's
+# (ecoflight-status runs in it).
+identity_mounts() {
+  [ -n "$SECURE_DIR" ] || return 0
+  local id
+  for id in "$@"; do printf -- '-v\n%s\n' "$SECURE_DIR/$id:/etc/ecoflight/security/$id:ro"; done
+}
 
 start() {  # start SERVICE: a detached container NAME-SERVICE on the network
-  local svc=$1
+  local svc=$1 ids=("$1")
+  [ "$svc" = mission ] && ids+=(status)
+  local sec=()
+  [ "$svc" != discovery ] && mapfile -t sec < <(identity_mounts "${ids[@]}")
   # The services handle SIGTERM themselves; `exec` keeps each one PID 1 of its container.
-  if ! podman run -d --name "$NAME-$svc" --network "$NET" --hostname "$svc" "${ENV[@]}" \
+  if ! podman run -d --name "$NAME-$svc" --network "$NET" --hostname "$svc" "${ENV[@]}" "${sec[@]}" \
          -v "$CONFIG:$CFG_IN:ro" -v "$OUT/report:/var/lib/ecoflight/report" \
          "$ECOFLIGHT_IMAGE" sh -c "exec ${CMD[$svc]}" >/dev/null; then
     clog "$svc: podman run failed"; return 1

@@ -30,6 +30,7 @@ COPIES = {  # ConfigMap ecoflight-config in ecoflight.yaml: key -> the file it c
 }
 KINDS = {
     ("v1", "ConfigMap"): "V1ConfigMap",
+    ("v1", "Secret"): "V1Secret",
     ("v1", "Service"): "V1Service",
     ("v1", "PersistentVolumeClaim"): "V1PersistentVolumeClaim",
     ("v1", "Pod"): "V1Pod",
@@ -135,6 +136,8 @@ def semantic_checks(ck, docs, fname, all_docs):
         for v in volumes.values():
             if "configMap" in v and v["configMap"]["name"] not in by_kind.get("ConfigMap", {}):
                 ck.error(where, f"volume {v['name']}: no ConfigMap {v['configMap']['name']} in the file")
+            if "secret" in v and v["secret"]["secretName"] not in by_kind.get("Secret", {}):
+                ck.error(where, f"volume {v['name']}: no Secret {v['secret']['secretName']} in the file")
             if "persistentVolumeClaim" in v and v["persistentVolumeClaim"]["claimName"] not in by_kind.get("PersistentVolumeClaim", {}):
                 ck.error(where, f"volume {v['name']}: no PersistentVolumeClaim {v['persistentVolumeClaim']['claimName']}")
         names = set()
