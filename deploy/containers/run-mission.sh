@@ -15,7 +15,7 @@
 #
 # --secure DIR: DDS-Security (docs/security.md). Each container gets only its own identity,
 # DIR/<service>/ (deploy/security/make-pki.sh DIR), mounted read-only at
-# /etc/ecoflight/security/<service>, and ECOFLIGHT_SECURITY_DIR=/etc/ecoflight/security. The Discovery
+# /var/lib/ecoflight/security/<service>, and ECOFLIGHT_SECURITY_DIR=/var/lib/ecoflight/security. The Discovery
 # Server has no identity (fast-discovery-server is not secured here), so --secure needs
 # --discovery multicast.
 set -uo pipefail
@@ -91,14 +91,14 @@ for v in ECOFLIGHT_DOMAIN_ID ECOFLIGHT_VEHICLE_ID ECOFLIGHT_LOG_LEVEL; do
   [ -n "${!v:-}" ] && ENV+=(-e "$v=${!v}")
 done
 [ "$DISCOVERY" = server ] && ENV+=(-e "ROS_DISCOVERY_SERVER=$NAME-discovery:11811")
-[ -n "$SECURE_DIR" ] && ENV+=(-e "ECOFLIGHT_SECURITY_DIR=/etc/ecoflight/security")
+[ -n "$SECURE_DIR" ] && ENV+=(-e "ECOFLIGHT_SECURITY_DIR=/var/lib/ecoflight/security")
 STARTED=()
 # The identities a container may read: its service's; the mission's also the readiness tool's
 # (ecoflight-status runs in it).
 identity_mounts() {
   [ -n "$SECURE_DIR" ] || return 0
   local id
-  for id in "$@"; do printf -- '-v\n%s\n' "$SECURE_DIR/$id:/etc/ecoflight/security/$id:ro"; done
+  for id in "$@"; do printf -- '-v\n%s\n' "$SECURE_DIR/$id:/var/lib/ecoflight/security/$id:ro"; done
 }
 
 start() {  # start SERVICE: a detached container NAME-SERVICE on the network

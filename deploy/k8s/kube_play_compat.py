@@ -11,6 +11,11 @@ podman gives no Service a DNS name either: on a network with DNS it resolves pod
 single-replica Deployment that a Service selects becomes a Pod named after the Service (restart
 policy Always, as in the Deployment): its clients reach it by the Service's name, as in a cluster.
 
+podman 4.3.1 mounts a Secret volume's files base64-encoded, as the manifest's `data` stands (and
+ignores `stringData`), so on this one machine each Secret becomes a ConfigMap of the same name with
+the decoded text (the DDS-Security credentials of secure_manifest.py are PEM and S/MIME) and each
+secret volume a configMap volume of it (same items and mode). A real cluster gets the Secrets.
+
 Options:
   --set CONFIGMAP.KEY=VALUE   replace one ConfigMap entry (e.g. ecoflight-env.ECOFLIGHT_DOMAIN_ID=7)
   --set-file CONFIGMAP.KEY=PATH   replace one ConfigMap entry by a file's text (kube-play.sh -c CONFIG)
@@ -18,6 +23,7 @@ Options:
 Reads FILE (or stdin), writes the result to stdout, documents in their order.
 """
 import argparse
+import base64
 import sys
 
 import yaml
@@ -62,6 +68,21 @@ def service_backends(docs):
     return result
 
 
+def secret_to_configmap(secret):
+    data = {k: base64.b64decode(v).decode("utf-8") for k, v in secret.get("data", {}).items()}
+    data.update(secret.get("stringData", {}))
+    return {"apiVersion": "v1", "kind": "ConfigMap", "metadata": dict(secret["metadata"]), "data": data}
+
+
+def secret_volumes_to_configmaps(doc):
+    spec = doc.get("spec", {})
+    pod_spec = spec if doc["kind"] == "Pod" else spec.get("template", {}).get("spec", {})
+    for v in pod_spec.get("volumes", []):
+        if "secret" in v:
+            src = v.pop("secret")
+            v["configMap"] = {"name": src["secretName"], **{k: src[k] for k in ("items", "defaultMode", "optional") if k in src}}
+
+
 def set_image(doc, image):
     spec = doc.get("spec", {})
     pod_spec = spec if doc["kind"] == "Pod" else spec.get("template", {}).get("spec", {})
@@ -104,6 +125,10 @@ def main():
                 if key not in data:
                     sys.exit(f"kube_play_compat: ConfigMap {d['metadata']['name']} has no key {key}")
                 data[key] = value
+        if d.get("kind") == "Secret":
+            d = secret_to_configmap(d)
+        if d.get("kind") in ("Pod", "Deployment"):
+            secret_volumes_to_configmaps(d)
         if args.image and d.get("kind") in ("Pod", "Deployment"):
             set_image(d, args.image)
         out.append(d)

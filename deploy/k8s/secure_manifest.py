@@ -8,8 +8,9 @@ PKI_DIR is what deploy/security/make-pki.sh made. The output is MANIFEST with
     key.pem, permissions_ca.pem, governance.p7s, permissions.p7s), generated here and never committed;
   - in every pod, only the Secrets of the identities its containers run as (the service's own; the
     readiness probes and the plant's init container run ecoflight-status, identity "status"),
-    mounted read-only (mode 0400) at /etc/ecoflight/security/<identity>, and
-    ECOFLIGHT_SECURITY_DIR=/etc/ecoflight/security in ecoflight-env;
+    mounted read-only (mode 0400) at /var/lib/ecoflight/security/<identity> (not under /etc/ecoflight:
+    that is the ConfigMap's read-only volume, where podman cannot make the mount points), and
+    ECOFLIGHT_SECURITY_DIR=/var/lib/ecoflight/security in ecoflight-env;
   - no Discovery Server: fast-discovery-server has no DDS-Security identity here, and a secured
     participant refuses an unauthenticated server, so its Deployment and Service are dropped and
     ROS_DISCOVERY_SERVER is removed (Fast DDS' multicast discovery; the CNI must carry multicast).
@@ -24,7 +25,7 @@ import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FILES = ("identity_ca.pem", "cert.pem", "key.pem", "permissions_ca.pem", "governance.p7s", "permissions.p7s")
-MOUNT = "/etc/ecoflight/security"
+MOUNT = "/var/lib/ecoflight/security"
 # The identity a container runs as, from its command's program (the participant name without "ecoflight-").
 PROGRAMS = {
     "ecoflight-plant": "plant",
@@ -81,7 +82,9 @@ def main():
                 pod_ids += [i for i in ids if i not in pod_ids]
             for i in pod_ids:
                 spec.setdefault("volumes", []).append(
-                    {"name": "security-" + i.replace("_", "-"), "secret": {"secretName": secret_name(i), "defaultMode": 0o400}})
+                    {"name": "security-" + i.replace("_", "-"),
+                     # optional stated: podman 4.3.1's kube play dereferences it unchecked (a nil-pointer panic)
+                     "secret": {"secretName": secret_name(i), "defaultMode": 0o400, "optional": False}})
                 if i not in used:
                     used.append(i)
         out.append(d)

@@ -31,7 +31,7 @@ for d in docs:
     if d["metadata"].get("labels", {}).get("app.kubernetes.io/component") == "discovery-server":
         errors.append(f"{d['kind']}/{d['metadata']['name']}: the Discovery Server is still there")
     if d["kind"] == "ConfigMap" and d["metadata"]["name"] == "ecoflight-env":
-        if "ROS_DISCOVERY_SERVER" in d["data"] or d["data"].get("ECOFLIGHT_SECURITY_DIR") != "/etc/ecoflight/security":
+        if "ROS_DISCOVERY_SERVER" in d["data"] or d["data"].get("ECOFLIGHT_SECURITY_DIR") != "/var/lib/ecoflight/security":
             errors.append("ecoflight-env: ROS_DISCOVERY_SERVER left or ECOFLIGHT_SECURITY_DIR not set")
     if d["kind"] not in ("Deployment", "Job"):
         continue
