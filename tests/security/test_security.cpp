@@ -35,7 +35,6 @@ namespace ecoflight {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 using test_support::Process;
 using test_support::read_file;
 using test_support::set_yaml;
