@@ -40,15 +40,24 @@ if(TARGET ecoflight-trajectory-optimizer)
     ECOFLIGHT_UDP_PROFILE="${PROJECT_SOURCE_DIR}/tests/cosim/udp_unicast_profile.xml")
   # One ctest per case (each its own process: the UDP case needs a fresh Fast DDS profile), serialised
   # with the other CPU-heavy runs by RESOURCE_LOCK cosim_cpu. The program fails if its filter selects no test.
-  foreach(case MalformedLandingTakeoffInfeasible ClientTimesOutWithoutService ClientLearnsTheServiceDiedMidSolve LargeReplySharedMemory LargeReplyUdpFragmented)
+  foreach(case MalformedLandingTakeoffInfeasible ClientTimesOutWithoutService ClientRetriesWhenBusy LargeReplySharedMemory LargeReplyUdpFragmented)
     add_test(NAME optimizer_service.${case} COMMAND ecoflight_trajopt_service_mp_tests --gtest_filter=TrajectoryServiceMp.${case})
     set_tests_properties(optimizer_service.${case} PROPERTIES TIMEOUT 120 LABELS "optimizer;multiprocess" RESOURCE_LOCK cosim_cpu
                          SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
   endforeach()
   # kill -9 of the service: on UDP only, so that it leaves no shared-memory port behind (a later
   # participant reusing a dead one's port can receive nothing: docs/reliability.md).
-  set_tests_properties(optimizer_service.ClientLearnsTheServiceDiedMidSolve PROPERTIES
-                       ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
+  foreach(case ClientLearnsTheServiceDiedMidSolve AClientKilledMidSolveDelaysNoLaterReply ClientRetriesOnARestartedService)
+    add_test(NAME optimizer_service.${case} COMMAND ecoflight_trajopt_service_mp_tests --gtest_filter=TrajectoryServiceMp.${case})
+    set_tests_properties(optimizer_service.${case} PROPERTIES TIMEOUT 300 LABELS "optimizer;multiprocess" RESOURCE_LOCK cosim_cpu
+                         ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
+  endforeach()
+  # Issue 9's burst: 50 client processes at once (minutes on 2 shared cores). Label "burst" so that
+  # it can be left out: ctest -LE burst.
+  add_test(NAME optimizer_service.FiftyConcurrentClientsEachGetTheirOwnCorrectReply
+           COMMAND ecoflight_trajopt_service_mp_tests --gtest_filter=TrajectoryServiceMp.FiftyConcurrentClientsEachGetTheirOwnCorrectReply)
+  set_tests_properties(optimizer_service.FiftyConcurrentClientsEachGetTheirOwnCorrectReply PROPERTIES
+                       TIMEOUT 900 LABELS "optimizer;multiprocess;burst" RESOURCE_LOCK cosim_cpu)
 endif()
 
 # Timed CLI (not a test): nnz(L) and factorisation time of the KKT matrix in three row orders

@@ -344,6 +344,207 @@ TEST_F(TrajectoryServiceMp, ClientLearnsTheServiceDiedMidSolve) {
   std::cout << "service killed mid-solve: the client exited " << *code << " after " << took << " s" << std::endl;
 }
 
+/// "key: value" of a client's summary (empty when absent).
+std::string summary_value(const std::string& out, const std::string& key) {
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(key + ": ", 0) == 0) return line.substr(key.size() + 2);
+  return {};
+}
+
+/// Wall time (seconds of the day) of the first service log line containing `text`; -1 if none.
+double log_time_s(const std::string& log, const std::string& text) {
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find(text) == std::string::npos || line.size() < 23) continue;
+    // 2026-12-15T03:13:06.463 info ...
+    return std::stod(line.substr(11, 2)) * 3600 + std::stod(line.substr(14, 2)) * 60 + std::stod(line.substr(17, 6));
+  }
+  return -1;
+}
+
+TEST_F(TrajectoryServiceMp, FiftyConcurrentClientsEachGetTheirOwnCorrectReply) {
+  // Issue 9, "a burst": 50 ecoflight-plan-client processes started at once, landing with N = 50 at
+  // five horizons. Each must get its own reply (its request id) with the energy and iteration count
+  // of the same problem solved in this process. Requests written before the service's reader
+  // matched are re-sent until acknowledged, and never solved twice.
+  constexpr int kClients = 50;
+  std::map<int, trajopt::Solution> ref;
+  for (int tf = 20; tf <= 24; ++tf) {
+    trajopt::Problem p = trajopt::paper_landing(tf, true);
+    p.nodes = 50;
+    ref[tf] = offline(p);
+    ASSERT_TRUE(ref[tf].success) << tf << ": " << ref[tf].status_text;
+  }
+  Child svc("service", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE}, env_, dir_ / "service.log");
+  std::vector<std::unique_ptr<Child>> clients;
+  const auto t0 = Clock::now();
+  for (int i = 0; i < kClients; ++i) {
+    const int tf = 20 + i % 5;
+    clients.push_back(std::make_unique<Child>(
+        "client" + std::to_string(i),
+        std::vector<std::string>{ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "50", "--tf", std::to_string(tf), "--request-id",
+                                 std::to_string(7000 + i), "--timeout", "400", "-q"},
+        env_, dir_ / ("client" + std::to_string(i) + ".log")));
+  }
+  int correct = 0;
+  unsigned resends = 0;
+  double max_round_trip = 0, max_wall = 0;
+  for (int i = 0; i < kClients; ++i) {
+    auto& c = *clients[static_cast<std::size_t>(i)];
+    const auto code = c.wait_for(500);
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    const std::string out = c.log();
+    ASSERT_TRUE(code.has_value()) << "client " << i << " still runs after 500 s:\n" << out;
+    EXPECT_EQ(*code, 0) << "client " << i << ":\n" << out;
+    if (*code != 0) continue;
+    const trajopt::Solution& r = ref[20 + i % 5];
+    EXPECT_EQ(summary_value(out, "request_id"), std::to_string(7000 + i)) << out;
+    EXPECT_EQ(summary_value(out, "status"), "OK") << out;
+    const double e = std::stod(summary_value(out, "energy_J"));
+    EXPECT_NEAR(e, r.energy_J, kEnergyRelTol * r.energy_J) << "client " << i << " got another problem's reply?\n" << out;
+    EXPECT_EQ(summary_value(out, "iterations"), std::to_string(r.iterations)) << out;
+    EXPECT_EQ(summary_value(out, "nodes"), "50") << out;
+    if (std::abs(e - r.energy_J) <= kEnergyRelTol * r.energy_J && summary_value(out, "request_id") == std::to_string(7000 + i)) ++correct;
+    resends += static_cast<unsigned>(std::stoul(summary_value(out, "resends")));
+    max_round_trip = std::max(max_round_trip, std::stod(summary_value(out, "round_trip_s")));
+    max_wall = std::max(max_wall, wall);
+  }
+  // Each request solved once: 50 solves, whatever the re-sends.
+  std::istringstream log(svc.log());
+  int solves = 0;
+  for (std::string line; std::getline(log, line);) solves += line.find("] solving request") != std::string::npos;
+  EXPECT_EQ(solves, kClients) << "a request was solved twice or not at all";
+  std::cout << "burst: " << correct << " of " << kClients << " clients got their own correct reply; " << solves << " solves, " << resends
+            << " re-sends; slowest request->reply " << max_round_trip << " s, all done " << max_wall << " s after the start" << std::endl;
+}
+
+TEST_F(TrajectoryServiceMp, AClientKilledMidSolveDelaysNoLaterReply) {
+  // kill -9 a client while its N = 500 request is solved, with a second client's request queued:
+  // the second solve starts right after the first reply is written. (With the old wait for every
+  // reader's acknowledgement it started 5 s later: the dead client never acknowledged.)
+  Child svc("service", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE}, env_, dir_ / "service.log");
+  Child a("client_a", {ECOFLIGHT_PLAN_CLIENT_EXE, "takeoff", "--tf", "22", "-N", "500", "--request-id", "8001", "--timeout", "300", "-q"},
+          env_, dir_ / "client_a.log");
+  const auto deadline = Clock::now() + std::chrono::seconds(120);
+  while (svc.log().find("solving request 8001") == std::string::npos) {
+    ASSERT_LT(Clock::now(), deadline) << "the service never started solving:\n" << svc.log() << "\nclient:\n" << a.log();
+    ASSERT_FALSE(a.poll().has_value()) << a.log();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const ClientRun b0 = [&] {
+    Child b("client_b", {ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "50", "--request-id", "8002", "--timeout", "300", "-q"}, env_,
+            dir_ / "client_b.log");
+    while (svc.log().find("received request 8002") == std::string::npos) {
+      EXPECT_LT(Clock::now(), deadline) << "request 8002 never arrived:\n" << svc.log() << "\n" << b.log();
+      if (Clock::now() >= deadline) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    a.signal(SIGKILL);  // mid-solve of 8001, with 8002 waiting
+    ClientRun r;
+    const auto code = b.wait_for(300);
+    r.code = code.value_or(-1);
+    r.out = b.log();
+    return r;
+  }();
+  ASSERT_EQ(b0.code, 0) << b0.out << "\nservice:\n" << svc.log();
+  EXPECT_EQ(summary_value(b0.out, "request_id"), "8002");
+  const std::string log = svc.log();
+  const double replied_a = log_time_s(log, "request 8001 (vehicle 1): ");
+  const double started_b = log_time_s(log, "solving request 8002");
+  ASSERT_GE(replied_a, 0) << log;
+  ASSERT_GE(started_b, 0) << log;
+  const double gap = started_b - replied_a;
+  EXPECT_LT(gap, 1.0) << "the reply to the dead client held up the next request:\n" << log;
+  std::cout << "client killed mid-solve: the next solve started " << gap << " s after the dead client's reply; the next client's "
+            << "request->reply " << summary_value(b0.out, "round_trip_s") << " s" << std::endl;
+}
+
+TEST_F(TrajectoryServiceMp, ClientRetriesOnARestartedService) {
+  // kill -9 the service mid-solve and start another: a client with --retries learns of the death
+  // from the heartbeat (sim.peer_timeout_s = 2 s), waits for the new instance's heartbeat and
+  // re-sends; the reply is the one the library gives for the problem.
+  const fs::path cfg = dir_ / "config.yaml";
+  std::ofstream(cfg) << "version: 1\nsim:\n  peer_timeout_s: 2\n";
+  trajopt::Problem p = trajopt::paper_landing(22.0, true);
+  p.nodes = 300;
+  const trajopt::Solution ref = offline(p);
+  ASSERT_TRUE(ref.success) << ref.status_text;
+  auto svc = std::make_unique<Child>("service1", std::vector<std::string>{ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()},
+                                     env_, dir_ / "service1.log");
+  Child cl("client",
+           {ECOFLIGHT_PLAN_CLIENT_EXE, "--config", cfg.string(), "landing", "--tf", "22", "-N", "300", "--request-id", "9001", "--timeout",
+            "120", "--retries", "3", "--retry-backoff", "0.5", "-q"},
+           env_, dir_ / "client.log");
+  const auto deadline = Clock::now() + std::chrono::seconds(120);
+  while (svc->log().find("solving request 9001") == std::string::npos) {
+    ASSERT_LT(Clock::now(), deadline) << "the service never started solving:\n" << svc->log() << "\nclient:\n" << cl.log();
+    ASSERT_FALSE(cl.poll().has_value()) << cl.log();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  svc->signal(SIGKILL);
+  ASSERT_TRUE(svc->wait_for(10).has_value());
+  const auto t_kill = Clock::now();
+  Child svc2("service2", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()}, env_, dir_ / "service2.log");
+  const auto code = cl.wait_for(240);
+  const double took = std::chrono::duration<double>(Clock::now() - t_kill).count();
+  ASSERT_TRUE(code.has_value()) << cl.log();
+  const std::string out = cl.log();
+  ASSERT_EQ(*code, 0) << out << "\nservice 2:\n" << svc2.log();
+  EXPECT_NE(out.find("trajectory optimizer lost"), std::string::npos) << out;
+  EXPECT_EQ(summary_value(out, "retries"), "1") << out;
+  EXPECT_EQ(summary_value(out, "request_id"), "9001") << out;
+  const double e = std::stod(summary_value(out, "energy_J"));
+  EXPECT_NEAR(e, ref.energy_J, kEnergyRelTol * ref.energy_J) << out;
+  EXPECT_NE(svc2.log().find("solving request 9001"), std::string::npos) << svc2.log();
+  std::cout << "service killed mid-solve and restarted: the client's retry got the reply " << took << " s after the kill (energy " << e
+            << " J, library " << ref.energy_J << " J)" << std::endl;
+}
+
+TEST_F(TrajectoryServiceMp, ClientRetriesWhenBusy) {
+  // --queue-capacity 1: one request solved, one waiting, a third is refused BUSY. Without --retries
+  // that is exit 23; with them the client backs off and is served once the queue has room.
+  Child svc("service", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--queue-capacity", "1"}, env_, dir_ / "service.log");
+  Child a("client_a", {ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "300", "--request-id", "9101", "--timeout", "300", "-q"}, env_,
+          dir_ / "client_a.log");
+  const auto deadline = Clock::now() + std::chrono::seconds(120);
+  auto wait_log = [&](const std::string& text) {
+    while (svc.log().find(text) == std::string::npos) {
+      if (Clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return true;
+  };
+  ASSERT_TRUE(wait_log("solving request 9101")) << svc.log();
+  Child b("client_b", {ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "50", "--request-id", "9102", "--timeout", "300", "-q"}, env_,
+          dir_ / "client_b.log");
+  ASSERT_TRUE(wait_log("received request 9102")) << svc.log();
+  Child busy_c("client_busy", {ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "50", "--request-id", "9103", "--timeout", "60", "-q"}, env_,
+               dir_ / "client_busy.log");
+  Child retry_c("client_retry",
+                {ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "50", "--request-id", "9104", "--timeout", "60", "--retries", "10",
+                 "--retry-backoff", "0.5", "-q"},
+                env_, dir_ / "client_retry.log");
+  ClientRun busy, c;
+  busy.code = busy_c.wait_for(120).value_or(-1);
+  busy.out = busy_c.log();
+  c.code = retry_c.wait_for(300).value_or(-1);
+  c.out = retry_c.log();
+  if (svc.log().find("request 9104 (vehicle 1) refused, retryable") == std::string::npos ||
+      svc.log().find("request 9103 (vehicle 1) refused, retryable") == std::string::npos)
+    GTEST_SKIP() << "the first solves ended before the last clients asked: no full queue to be refused by:\n" << svc.log();
+  EXPECT_EQ(busy.code, ecoflight::exit_code::kTrajectoryBusy) << busy.out;
+  EXPECT_NE(busy.out.find("service busy"), std::string::npos) << busy.out;
+  ASSERT_EQ(c.code, 0) << c.out << "\nservice:\n" << svc.log();
+  EXPECT_NE(c.out.find("service busy"), std::string::npos) << c.out;
+  EXPECT_GE(std::stoi(summary_value(c.out, "retries")), 1) << c.out;
+  EXPECT_EQ(summary_value(c.out, "request_id"), "9104");
+  EXPECT_EQ(a.wait_for(300).value_or(-1), 0) << a.log();
+  EXPECT_EQ(b.wait_for(300).value_or(-1), 0) << b.log();
+  std::cout << "busy: exit " << busy.code << " without --retries; with them served after " << summary_value(c.out, "retries")
+            << " retries, " << summary_value(c.out, "total_s") << " s" << std::endl;
+}
+
 TEST_F(TrajectoryServiceMp, ClientTimesOutWithoutService) {
   const ClientRun c = client({"landing", "-N", "60", "--timeout", "1", "-q"}, "client_alone", 30);
   EXPECT_EQ(c.code, 20) << c.out;

@@ -320,6 +320,51 @@ TEST(TrajectoryService, ParseStateList) {
   EXPECT_NE(err.find("abc"), std::string::npos);
 }
 
+// Issue 9: a client re-sends its request until acknowledged; the service solves each (client,
+// request id) once. Two clients may use the same id; a BUSY refusal is not remembered (a re-send
+// after the back-off is queued), and the oldest answers are forgotten beyond the limit.
+TEST(RequestLedger, EachClientsRequestIdIsSolvedOnceReSendsAreRecognised) {
+  RequestLedger ledger(2);
+  auto req = [](std::uint8_t client, std::uint64_t id) {
+    ServiceRequest r;
+    r.request_id = id;
+    r.has_correlation_token = true;
+    r.correlation_token.fill(client);
+    r.correlation_token[20] = static_cast<std::uint8_t>(id);  // the sequence number differs per sample: not part of the key
+    return r;
+  };
+  auto answer = [](const ServiceRequest& r, ReplyStatus st) {
+    ServiceReply out;
+    out.request_id = r.request_id;
+    out.correlation_token = r.correlation_token;
+    out.has_correlation_token = true;
+    out.status = st;
+    out.energy_J = 42.0;
+    return out;
+  };
+  using Seen = RequestLedger::Seen;
+  const ServiceRequest a1 = req(1, 7);
+  EXPECT_EQ(ledger.receive(a1), Seen::New);
+  ServiceRequest a1_again = a1;
+  a1_again.correlation_token[20] = 99;  // a re-send is a new sample of the same writer
+  EXPECT_EQ(ledger.receive(a1_again), Seen::Pending);
+  EXPECT_EQ(ledger.receive(req(2, 7)), Seen::New);  // another client, same id
+  ledger.answered(answer(a1, ReplyStatus::Ok));
+  EXPECT_EQ(ledger.receive(a1_again), Seen::Answered);
+  ASSERT_TRUE(ledger.reply_of(a1_again).has_value());
+  EXPECT_EQ(ledger.reply_of(a1_again)->energy_J, 42.0);
+  // BUSY: forgotten, so that the retry is queued.
+  const ServiceRequest b = req(3, 8);
+  EXPECT_EQ(ledger.receive(b), Seen::New);
+  ledger.answered(answer(b, ReplyStatus::Busy));
+  EXPECT_EQ(ledger.receive(b), Seen::New);
+  // Kept answers are bounded (2 here): the oldest goes first.
+  ledger.answered(answer(b, ReplyStatus::Infeasible));
+  ledger.answered(answer(req(2, 7), ReplyStatus::Ok));
+  EXPECT_EQ(ledger.receive(a1), Seen::New);
+  EXPECT_EQ(ledger.receive(b), Seen::Answered);
+}
+
 // Issue 9: ecoflight-plan-client's exit code says whose fault a refusal is. The request's (21) and
 // the service's state (23, retry later) differ; a solve without success is 22.
 TEST(PlanClient, ExitCodeOfEachReplyStatus) {

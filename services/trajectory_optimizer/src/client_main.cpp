@@ -5,6 +5,7 @@
 #include <ecoflightPubSubTypes.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -30,6 +31,9 @@ using namespace ecoflight;
 using namespace ecoflight::trajopt;
 namespace edds = ::ecoflight::dds;
 using Clock = std::chrono::steady_clock;
+constexpr double kFirstResendS = 0.2;  // an unacknowledged request is re-sent after this, then 2x, 4x, ...
+constexpr double kMaxResendS = 2.0;
+constexpr double kMaxBackoffS = 30.0;
 
 int fail(int code, const std::string& msg) {
   std::cerr << "ecoflight-plan-client: " << msg << "\n";
@@ -56,6 +60,8 @@ int main(int argc, char** argv) {
   double timeout_s = 120.0, incentive_k = 0.0;
   std::uint64_t request_id = 0;
   bool quiet = false;
+  std::uint32_t retries = 0;
+  double retry_backoff_s = 1.0;
   add_problem_flags(app, flags);
   app.add_option("-c,--config", config_file, "ecoflight YAML config file (dds.* for the domain, optimizer.nodes, vehicle)");
   app.add_option("--incentive-k", incentive_k, "Incentive decay rate k [1/m^2] (0 = the service's config)")
@@ -64,6 +70,12 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", timeout_s, "Seconds to wait for the service and its reply")->check(finite_at_least(0.0, true));
   app.add_option("--request-id", request_id, "Request id, at least 1 (default: from the clock and pid)")
       ->check(CLI::Range(std::uint64_t{1}, std::numeric_limits<std::uint64_t>::max()));
+  app.add_option("--retries", retries,
+                 "Retries after a retryable failure: the service busy (exit 23), lost (24; the retry waits for a live instance), "
+                 "or no reply within --timeout (20); each attempt has its own --timeout")
+      ->check(CLI::Range(0u, 1000u));
+  app.add_option("--retry-backoff", retry_backoff_s, "Seconds before the first retry, doubled for every further one (at most 30 s)")
+      ->check(finite_at_least(0.0, false));
   app.add_flag("-q,--quiet", quiet, "Print only the summary");
   try {
     app.parse(argc, argv);
@@ -91,31 +103,43 @@ int main(int argc, char** argv) {
 
   try {
     edds::Participant participant(settings, "ecoflight-plan-client");
+    using eprosima::fastrtps::rtps::SampleIdentity;
     std::mutex m;
     std::condition_variable cv;
-    // Replies carrying our request_id, with the identity of the request they answer. Ours is the
-    // one whose related_sample_identity is our request sample's identity; a service that does not
-    // set it (unknown identity) is matched by request_id alone.
-    using eprosima::fastrtps::rtps::SampleIdentity;
+    // Replies and acknowledgements carrying our request_id, with the identity of the request sample
+    // they answer. Ours answer one of the samples this attempt wrote (every re-send is a new sample
+    // of the same request); a service that does not set the identity (unknown) is matched by
+    // request_id alone.
     std::vector<std::pair<ServiceReply, SampleIdentity>> candidates;
-    std::optional<SampleIdentity> sent;  // set once the request is written
+    std::vector<SampleIdentity> acks;
+    std::vector<SampleIdentity> sent;  // this attempt's request samples
     std::optional<ServiceReply> reply;
     bool by_identity = false;
+    auto ours = [&](const SampleIdentity& rel) {
+      return rel == SampleIdentity::unknown() || std::find(sent.begin(), sent.end(), rel) != sent.end();
+    };
     auto pick = [&] {
-      if (!sent) return false;
       for (const auto& [rep, rel] : candidates)
-        if (rel == *sent || rel == SampleIdentity::unknown()) {
+        if (ours(rel)) {
           reply = rep;
-          by_identity = rel == *sent;
+          by_identity = rel != SampleIdentity::unknown();
           return true;
         }
       return false;
     };
-    // Until the request is sent the watch waits without limit (--timeout bounds the discovery);
-    // from then on, a live service's heartbeat (latched, 1 Hz) must arrive within sim.peer_timeout_s.
-    lockstep::PeerWatch service_watch(
-        "trajectory optimizer", lockstep::PeerWatch::Timing{cfg.cosim.sim.peer_timeout_s, std::numeric_limits<double>::infinity(), ""},
-        Clock::now());
+    auto acknowledged = [&] { return std::any_of(acks.begin(), acks.end(), ours); };
+    // The service's heartbeat (latched, 1 Hz): once heard, a silence of sim.peer_timeout_s means the
+    // service is lost. One not heard yet is not called lost (--timeout bounds that wait): in a burst
+    // of 50 clients, discovery of the status topic can lag the request topic's by more than that.
+    // A new watch for every attempt: one that follows the instance that died would call any other
+    // instance a restart, i.e. lost.
+    const lockstep::PeerWatch::Timing watch_timing{cfg.cosim.sim.peer_timeout_s, std::numeric_limits<double>::infinity(), ""};
+    // Once an instance acknowledged the request, only its heartbeats count, and one must be heard
+    // within sim.peer_timeout_s of the acknowledgement (the acknowledgement means discovery is done).
+    const double acked_startup_s = cfg.cosim.sim.peer_timeout_s;
+    std::optional<std::uint64_t> acker, followed;
+    std::optional<lockstep::PeerWatch> service_watch;
+    service_watch.emplace("trajectory optimizer", watch_timing, Clock::now());
     edds::ReaderScope scope(participant);  // readers die before the state above
     participant.reader_with_info<ecoflight::TrajectoryReplyPubSubType>(
         edds::topic::kTrajectoryReply, edds::QosClass::Latched,
@@ -124,61 +148,155 @@ int main(int argc, char** argv) {
           std::lock_guard lock(m);
           candidates.emplace_back(from_msg(r), info.related_sample_identity);
           cv.notify_all();
-        });
-    // The service's heartbeat: a service that dies while our request is outstanding (kill -9 says
-    // no goodbye) is reported within sim.peer_timeout_s, exit code 24, instead of after --timeout.
+        },
+        1, false, 64);  // deep: in a burst, other clients' replies must not push ours out before it is taken
+    participant.reader_with_info<ecoflight::TrajectoryAcceptedPubSubType>(
+        edds::topic::kTrajectoryAccepted, edds::QosClass::Command,
+        [&](const ecoflight::TrajectoryAccepted& a, const eprosima::fastdds::dds::SampleInfo& info) {
+          if (a.request_id() != request_id) return;
+          std::lock_guard lock(m);
+          if (!ours(info.related_sample_identity)) return;  // an earlier attempt's
+          acks.push_back(info.related_sample_identity);
+          const std::uint64_t inst = edds::writer_instance(info);
+          if (!acker) {
+            acker = inst;
+            if (followed != inst) {  // follow the instance that has the request, not another one heard first
+              followed.reset();
+              service_watch.emplace("trajectory optimizer",
+                                    lockstep::PeerWatch::Timing{cfg.cosim.sim.peer_timeout_s, acked_startup_s,
+                                                                "sim.peer_timeout_s after its acknowledgement"},
+                                    Clock::now());
+            }
+          }
+          cv.notify_all();
+        },
+        1, false, 64);
+    // A service that dies while our request is outstanding (kill -9 says no goodbye) is reported
+    // within sim.peer_timeout_s, exit code 24 (or retried), instead of after --timeout.
     participant.reader_with_info<ecoflight::ServiceStatusPubSubType>(
         edds::topic::kStatus, edds::QosClass::Latched,
         [&](const ecoflight::ServiceStatus& st, const eprosima::fastdds::dds::SampleInfo& info) {
           if (st.service().to_string() != "trajectory_optimizer") return;
           std::lock_guard lock(m);
-          service_watch.heartbeat(edds::writer_instance(info), edds::peer_state_of(static_cast<int>(st.state())), st.step(),
-                                  st.detail().to_string(), Clock::now());
+          const std::uint64_t inst = edds::writer_instance(info);
+          if (acker && inst != *acker) return;
+          if (!followed) followed = inst;
+          service_watch->heartbeat(inst, edds::peer_state_of(static_cast<int>(st.state())), st.step(),
+                                   st.detail().to_string(), Clock::now());
           cv.notify_all();
         },
         16);
     auto writer = participant.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
-    const auto t0 = Clock::now();
-    const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
-    if (!wait_matched(writer.raw(), deadline))
-      return fail(exit_code::kTrajectoryTimeout, "no trajectory optimizer on domain " + std::to_string(settings.domain_id) +
-                                                     ", topic '" + participant.topic_name(edds::topic::kTrajectoryRequest) +
-                                                     "' within " + std::to_string(timeout_s) + " s");
     ecoflight::TrajectoryRequest msg = to_msg(problem, settings.vehicle_id, request_id, mass, incentive_k);
     if (!quiet)
       std::printf("# request %llu: %s, tf = %g s, N = %d, incentive %s, mass %s, vehicle %u, domain %d\n",
                   static_cast<unsigned long long>(request_id), flags.mode.c_str(), flags.tf_s, problem.nodes, problem.landing_incentive ? "on" : "off",
                   mass > 0 ? (std::to_string(mass) + " kg").c_str() : "service config", settings.vehicle_id, settings.domain_id);
-    const auto t_send = Clock::now();
-    eprosima::fastrtps::rtps::WriteParams params;
-    if (!writer.write(msg, params)) return fail(exit_code::kDds, "DDS refused the request");
-    {
+    std::uint32_t attempt = 0;  // retries used
+    double backoff_s = retry_backoff_s;
+    std::uint32_t resends = 0;
+    Clock::time_point t_send{}, t_first_send{};
+    // A retryable failure: retried after the back-off while --retries allow, else the exit code.
+    auto retry = [&](int code, const std::string& why) -> std::optional<int> {
+      if (attempt >= retries) return fail(code, why + (retries ? " (" + std::to_string(retries) + " retries used)" : std::string()));
+      ++attempt;
+      std::cerr << "ecoflight-plan-client: " << why << "; retry " << attempt << " of " << retries << " in " << backoff_s << " s\n";
+      std::this_thread::sleep_for(std::chrono::duration<double>(backoff_s));
+      backoff_s = std::min(2.0 * backoff_s, kMaxBackoffS);
+      return std::nullopt;
+    };
+    for (bool done = false; !done;) {
+      const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+      {
+        std::lock_guard lock(m);
+        candidates.clear();
+        acks.clear();
+        sent.clear();
+        if (attempt > 0) {
+          service_watch.emplace("trajectory optimizer", watch_timing, Clock::now());
+          acker.reset();
+          followed.reset();
+        }
+      }
+      // Discovery; a retry also waits for a live instance's heartbeat (the writer may still be
+      // matched with the dead instance's reader until its lease ends).
+      bool ready = wait_matched(writer.raw(), deadline);
+      while (ready && attempt > 0) {
+        {
+          std::lock_guard lock(m);
+          if (service_watch->verdict(Clock::now()) == lockstep::PeerWatch::Verdict::Alive) break;
+        }
+        if (Clock::now() >= deadline) ready = false;
+        else std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (!ready) {
+        if (auto code = retry(exit_code::kTrajectoryTimeout, "no trajectory optimizer on domain " + std::to_string(settings.domain_id) +
+                                                                  ", topic '" + participant.topic_name(edds::topic::kTrajectoryRequest) +
+                                                                  "' within " + std::to_string(timeout_s) + " s"))
+          return *code;
+        continue;
+      }
+      // Send, then re-send the same request (same id) until the service acknowledges it: a sample
+      // written before the service's reader matched our writer is lost (volatile), a re-send is
+      // not solved twice (the service keeps what it has by client and request id).
+      t_send = Clock::now();
+      if (attempt == 0) t_first_send = t_send;
+      auto send_once = [&]() -> bool {
+        eprosima::fastrtps::rtps::WriteParams params;
+        if (!writer.write(msg, params)) return false;
+        std::lock_guard lock(m);
+        sent.push_back(params.sample_identity());
+        return true;
+      };
+      if (!send_once()) return fail(exit_code::kDds, "DDS refused the request");
+      auto last_send = t_send;
+      double resend_s = kFirstResendS;
       std::unique_lock lock(m);
-      sent = params.sample_identity();
-      service_watch.retime(
-          lockstep::PeerWatch::Timing{cfg.cosim.sim.peer_timeout_s, cfg.cosim.sim.peer_timeout_s, "sim.peer_timeout_s after the request"},
-          Clock::now());
       // A service that ended normally (SIGTERM) before replying is lost to this request as well.
       auto service_gone = [&] {
         const auto now = Clock::now();
-        return service_watch.lost(now) || service_watch.ended_normally(now);
+        return service_watch->lost(now) || service_watch->ended_normally(now);
       };
+      std::optional<std::pair<int, std::string>> failure;
       while (!pick()) {
-        if (service_gone())
-          return fail(exit_code::kTrajectoryServiceLost,
-                      "request " + std::to_string(request_id) + ": " + service_watch.message(Clock::now()) + "; no reply will come");
-        if (Clock::now() >= deadline)
-          return fail(exit_code::kTrajectoryTimeout,
-                      "no reply to request " + std::to_string(request_id) + " within " + std::to_string(timeout_s) + " s");
-        cv.wait_until(lock, std::min(deadline, Clock::now() + std::chrono::milliseconds(100)));
+        const auto now = Clock::now();
+        if (service_gone()) {
+          failure.emplace(exit_code::kTrajectoryServiceLost,
+                          "request " + std::to_string(request_id) + ": " + service_watch->message(now) + "; no reply will come");
+          break;
+        }
+        if (now >= deadline) {
+          failure.emplace(exit_code::kTrajectoryTimeout,
+                          "no reply to request " + std::to_string(request_id) + " within " + std::to_string(timeout_s) + " s" +
+                              (acknowledged() ? " (the service had acknowledged it)" : " (never acknowledged)"));
+          break;
+        }
+        if (!acknowledged() && now - last_send >= std::chrono::duration<double>(resend_s)) {
+          lock.unlock();
+          const bool ok = send_once();
+          lock.lock();
+          if (!ok) return fail(exit_code::kDds, "DDS refused the request");
+          ++resends;
+          last_send = Clock::now();
+          resend_s = std::min(2.0 * resend_s, kMaxResendS);
+          continue;
+        }
+        cv.wait_until(lock, std::min(deadline, now + std::chrono::milliseconds(50)));
       }
+      lock.unlock();
+      if (!failure && reply->status == ReplyStatus::Busy) failure.emplace(exit_code::kTrajectoryBusy, "service busy: " + reply->reason);
+      if (!failure) break;
+      if (auto code = retry(failure->first, failure->second)) return *code;
     }
     const double round_trip = std::chrono::duration<double>(Clock::now() - t_send).count();
+    const double total = std::chrono::duration<double>(Clock::now() - t_first_send).count();
     participant.delete_readers();
     const ServiceReply& r = *reply;
-    std::printf("request_id: %llu\ncorrelated_by: %s\nstatus: %s\nreason: %s\niterations: %u\nenergy_J: %.6f\nsolve_time_s: %.3f\nround_trip_s: %.3f\nnodes: %zu\n",
+    std::printf("request_id: %llu\ncorrelated_by: %s\nstatus: %s\nreason: %s\niterations: %u\nenergy_J: %.17g\nsolve_time_s: %.3f\n"
+                "round_trip_s: %.6f\nretries: %u\nresends: %u\ntotal_s: %.6f\nnodes: %zu\n",
                 static_cast<unsigned long long>(r.request_id), by_identity ? "request_id+sample_identity" : "request_id",
-                to_string(r.status), r.reason.c_str(), r.iterations, r.energy_J, r.solve_time_s, round_trip, r.node_times_s.size());
+                to_string(r.status), r.reason.c_str(), r.iterations, r.energy_J, r.solve_time_s, round_trip, attempt, resends, total,
+                r.node_times_s.size());
     if (!out_csv.empty() && !r.node_times_s.empty()) {
       Config c = cfg;
       if (mass > 0.0) {
@@ -195,7 +313,6 @@ int main(int argc, char** argv) {
     const int code = client_exit_code(r.status);
     if (code == exit_code::kOk) return code;
     if (code == exit_code::kTrajectoryInvalid) return fail(code, "request rejected: " + r.reason);
-    if (code == exit_code::kTrajectoryBusy) return fail(code, "service busy, retry later: " + r.reason);
     return fail(code, std::string(to_string(r.status)) + ": " + r.reason);
   } catch (const edds::DdsError& e) {
     return fail(exit_code::kDds, e.what());

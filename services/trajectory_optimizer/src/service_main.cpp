@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <mutex>
 
 #include "dds_convert.hpp"
@@ -22,7 +23,7 @@ namespace edds = ::ecoflight::dds;
 using Clock = std::chrono::steady_clock;
 
 std::size_t g_queue_capacity = 64;
-double g_ack_timeout_s = 5.0;
+int g_reply_depth = 32;
 
 std::string describe(const ServiceRequest& r) {
   return fmt::format("request {} (vehicle {}, tf {} s, N {}, incentive {}, mass {})", r.request_id, r.vehicle_id, r.tf_s, r.nodes,
@@ -31,7 +32,15 @@ std::string describe(const ServiceRequest& r) {
 
 int run(edds::ServiceContext& ctx) {
   const TrajectoryService service(ctx.config);  // ConfigError -> exit code 3
-  auto writer = ctx.participant.writer<ecoflight::TrajectoryReplyPubSubType>(edds::topic::kTrajectoryReply, edds::QosClass::Latched);
+  // Keep-last g_reply_depth replies per vehicle, and no wait for acknowledgements: a reply is lost
+  // to a reader only if g_reply_depth newer replies of its vehicle were written before that reader
+  // received it, and a dead or slow reader delays nobody (before: every reply waited up to 5 s for
+  // every matched reader to acknowledge it, so one kill -9'd client cost each later reply 5 s).
+  auto writer = ctx.participant.writer<ecoflight::TrajectoryReplyPubSubType>(edds::topic::kTrajectoryReply, edds::QosClass::Latched, 1,
+                                                                            g_reply_depth);
+  auto accepted_writer = ctx.participant.writer<ecoflight::TrajectoryAcceptedPubSubType>(edds::topic::kTrajectoryAccepted,
+                                                                                        edds::QosClass::Command, 1, 64);
+  RequestLedger ledger;
   const double period_s = ctx.config.cosim.dds.heartbeat_period_s;
   std::mutex progress_mutex;
   Clock::time_point last_progress{};
@@ -48,17 +57,24 @@ int run(edds::ServiceContext& ctx) {
                    r.vehicle_id, to_string(r.status), r.reason, r.energy_J, r.iterations, r.solve_time_s, r.node_times_s.size());
     // Correlated by request_id and, for DDS clients, by sample identity: the reply's
     // related_sample_identity is the request sample's identity.
+    ledger.answered(r);
     eprosima::fastrtps::rtps::WriteParams params;
     if (r.has_correlation_token) params.related_sample_identity(from_token(r.correlation_token));
     if (!writer.write(msg, params)) {
       spdlog::error("DDS refused the reply to request {} ({} nodes)", r.request_id, r.node_times_s.size());
       return;
     }
-    // Keep-last-1 per vehicle: wait until matched readers have the reply before the next one can
-    // replace it in the writer's history.
-    if (!writer.wait_for_acks(g_ack_timeout_s))
-      spdlog::warn("reply to request {} not acknowledged by every reader within {} s", r.request_id, g_ack_timeout_s);
     ++served;
+  };
+  auto accept = [&](const ServiceRequest& r, std::size_t queued, bool duplicate) {
+    ecoflight::TrajectoryAccepted a;
+    a.vehicle_id(r.vehicle_id);
+    a.request_id(r.request_id);
+    a.queued(static_cast<std::uint32_t>(std::min<std::size_t>(queued, 0xFFFFFFFFu)));
+    a.duplicate(duplicate);
+    eprosima::fastrtps::rtps::WriteParams params;
+    params.related_sample_identity(from_token(r.correlation_token));
+    if (!accepted_writer.write(a, params)) spdlog::warn("DDS refused the acknowledgement of request {}", r.request_id);
   };
   auto on_progress = [&](const ServiceProgress& p) {
     std::lock_guard lock(progress_mutex);
@@ -92,8 +108,32 @@ int run(edds::ServiceContext& ctx) {
           ServiceRequest r = from_msg(m);
           r.correlation_token = to_token(info.sample_identity);
           r.has_correlation_token = true;
-          spdlog::info("received {}", describe(r));
-          queue.submit(std::move(r));
+          switch (ledger.receive(r)) {
+            case RequestLedger::Seen::New: {
+              spdlog::info("received {}", describe(r));
+              const ServiceRequest copy = r;
+              if (queue.submit(std::move(r))) accept(copy, queue.waiting(), false);  // refused: the BUSY reply is out already
+              break;
+            }
+            case RequestLedger::Seen::Pending:
+              spdlog::debug("request {} (vehicle {}) re-sent while queued or solving: acknowledged again", r.request_id, r.vehicle_id);
+              accept(r, queue.waiting(), true);
+              break;
+            case RequestLedger::Seen::Answered: {
+              // The client re-sent before it had our reply: the same reply again, not a second solve.
+              auto old = ledger.reply_of(r);
+              spdlog::info("request {} (vehicle {}) re-sent after its reply: acknowledged and the reply written again", r.request_id,
+                           r.vehicle_id);
+              accept(r, 0, true);
+              if (old) {
+                ecoflight::TrajectoryReply msg = to_msg(*old);
+                eprosima::fastrtps::rtps::WriteParams params;
+                params.related_sample_identity(info.sample_identity);
+                if (!writer.write(msg, params)) spdlog::error("DDS refused the repeated reply to request {}", r.request_id);
+              }
+              break;
+            }
+          }
         } catch (const std::exception& e) {  // never let a bad sample take the service down
           spdlog::error("request {} (vehicle {}) dropped: {}", m.request_id(), m.vehicle_id(), e.what());
         }
@@ -118,8 +158,10 @@ int main(int argc, char** argv) {
       [](CLI::App& app) {
         app.add_option("--queue-capacity", g_queue_capacity, "Requests that may wait; more are answered with TRAJECTORY_BUSY")
             ->check(CLI::Range(1, 100000));
-        app.add_option("--ack-timeout", g_ack_timeout_s, "Seconds to wait for readers to acknowledge a reply")
-            ->check(CLI::Range(0.0, 600.0));
+        app.add_option("--reply-depth", g_reply_depth,
+                       "Replies kept per vehicle in the reply writer's history (a reader misses a reply only if this many newer "
+                       "ones were written before it received it); late readers get them as well")
+            ->check(CLI::Range(1, 1024));
       },
       run);
 }

@@ -1,5 +1,6 @@
 #include "ecoflight/trajopt/trajectory_service.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -311,6 +312,59 @@ void RequestQueue::run() {
   std::lock_guard lock(mutex_);
   busy_ = false;
   cv_.notify_all();
+}
+
+// ------------------------------------------------------------------------------------ ledger
+
+namespace {
+std::array<std::uint8_t, 16> client_of(const std::array<std::uint8_t, 24>& token, bool has_token) {
+  std::array<std::uint8_t, 16> c{};
+  if (has_token) std::copy(token.begin(), token.begin() + 16, c.begin());
+  return c;
+}
+}  // namespace
+
+RequestLedger::Key RequestLedger::key_of(const ServiceRequest& r) {
+  return {client_of(r.correlation_token, r.has_correlation_token), r.request_id};
+}
+RequestLedger::Key RequestLedger::key_of(const ServiceReply& r) {
+  return {client_of(r.correlation_token, r.has_correlation_token), r.request_id};
+}
+
+RequestLedger::Seen RequestLedger::receive(const ServiceRequest& r) {
+  std::lock_guard lock(mutex_);
+  auto [it, inserted] = entries_.try_emplace(key_of(r));
+  if (inserted) return Seen::New;
+  return it->second ? Seen::Answered : Seen::Pending;
+}
+
+void RequestLedger::answered(const ServiceReply& r) {
+  std::lock_guard lock(mutex_);
+  const Key k = key_of(r);
+  auto it = entries_.find(k);
+  if (r.status == ReplyStatus::Busy) {
+    if (it != entries_.end() && !it->second) entries_.erase(it);
+    return;
+  }
+  if (it == entries_.end()) it = entries_.emplace(k, std::nullopt).first;
+  if (!it->second) answered_order_.push_back(k);
+  it->second = r;
+  while (answered_order_.size() > kept_) {
+    entries_.erase(answered_order_.front());
+    answered_order_.pop_front();
+  }
+}
+
+std::optional<ServiceReply> RequestLedger::reply_of(const ServiceRequest& r) const {
+  std::lock_guard lock(mutex_);
+  auto it = entries_.find(key_of(r));
+  if (it == entries_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::size_t RequestLedger::size() const {
+  std::lock_guard lock(mutex_);
+  return entries_.size();
 }
 
 // ------------------------------------------------------------------------------------ helpers

@@ -14,6 +14,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/common/WriteParams.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -60,6 +61,7 @@ inline constexpr const char* kMotorCommand = "ecoflight/cmd/motor";
 inline constexpr const char* kStatus = "ecoflight/status";
 inline constexpr const char* kTrajectoryRequest = "ecoflight/trajectory/request";
 inline constexpr const char* kTrajectoryReply = "ecoflight/trajectory/reply";
+inline constexpr const char* kTrajectoryAccepted = "ecoflight/trajectory/accepted";
 inline constexpr const char* kMissionState = "ecoflight/mission/state";
 /// ServiceStatus of the recorder: `step` = the last step it wrote completely (lockstep ack).
 inline constexpr const char* kRecorderProgress = "ecoflight/recorder/progress";
@@ -143,11 +145,20 @@ class Participant {
   std::string topic_name(const std::string& suffix) const { return settings_.topic_prefix + suffix; }
 
   /// PubSubType is fastddsgen's `ecoflight::XPubSubType`; its data type is `typename PST::type`.
+  /// `depth` > 0 overrides the class's history depth per instance (the trajectory service keeps
+  /// several replies per vehicle, so that one reply never replaces another not yet delivered).
   template <class PST>
-  Writer<typename PST::type> writer(const std::string& suffix, QosClass qos, int instances_per_vehicle = 1) {
+  Writer<typename PST::type> writer(const std::string& suffix, QosClass qos, int instances_per_vehicle = 1, int depth = 0) {
     auto* t = topic<PST>(suffix);
-    auto* w = publisher_->create_datawriter(
-        t, writer_qos(publisher_->get_default_datawriter_qos(), qos, settings_.max_vehicles, instances_per_vehicle));
+    auto q = writer_qos(publisher_->get_default_datawriter_qos(), qos, settings_.max_vehicles, instances_per_vehicle);
+    if (depth > 0) {
+      const int instances = q.resource_limits().max_instances;
+      q.history().depth = depth;
+      q.resource_limits().max_samples_per_instance = depth;
+      q.resource_limits().max_samples = instances * depth;
+      q.resource_limits().allocated_samples = std::min(instances * depth, 64);
+    }
+    auto* w = publisher_->create_datawriter(t, q);
     if (!w) throw DdsError("cannot create a DataWriter on topic '" + t->get_name() + "'");
     return Writer<typename PST::type>(w);
   }

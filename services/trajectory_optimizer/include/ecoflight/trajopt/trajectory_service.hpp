@@ -9,10 +9,12 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "ecoflight/config.hpp"
@@ -148,6 +150,35 @@ class RequestQueue {
   std::size_t answered_ = 0;
   std::mutex reply_mutex_;  // on_reply_ is never run concurrently (worker vs. a refused submit)
   std::thread worker_;
+};
+
+/// What the service has of each (client, request id), so that a re-sent request (the client did
+/// not see the acknowledgement yet) is acknowledged again instead of being solved twice. The client
+/// is the request writer's GUID (the first 16 bytes of the correlation token). Thread-safe.
+class RequestLedger {
+ public:
+  enum class Seen { New, Pending, Answered };
+  using Key = std::pair<std::array<std::uint8_t, 16>, std::uint64_t>;
+  static Key key_of(const ServiceRequest& r);
+  static Key key_of(const ServiceReply& r);
+
+  /// `answered_kept`: answered requests remembered (oldest forgotten first); a re-send of an older
+  /// one is solved again.
+  explicit RequestLedger(std::size_t answered_kept = 1024) : kept_(answered_kept) {}
+  /// A request arrived: what the service already had of it (New: it is now Pending).
+  Seen receive(const ServiceRequest& r);
+  /// Its reply was delivered. A Busy refusal is forgotten (not solved: a later re-send is new),
+  /// any other reply is kept for re-sends.
+  void answered(const ServiceReply& r);
+  /// The reply kept for a request the ledger says is Answered.
+  std::optional<ServiceReply> reply_of(const ServiceRequest& r) const;
+  std::size_t size() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::size_t kept_;
+  std::map<Key, std::optional<ServiceReply>> entries_;  // nullopt: pending
+  std::deque<Key> answered_order_;
 };
 
 /// "a,b,c,..." with 16 entries; "nan" or "free" gives NaN. False (and `err`) on bad input.
