@@ -33,6 +33,10 @@ void add_mission(SchemaBuilder& b) {
   b.number("mission.tf_margin_s", EF_FIELD(mission.tf_margin_s), non_negative, "s", "Horizon search: added to the shortest feasible horizon");
   b.number("mission.plan_timeout_s", EF_FIELD(mission.plan_timeout_s), positive, "s", "Wall time to wait for one trajectory reply");
   b.integer("mission.plan_retries", EF_FIELD(mission.plan_retries), 0, 100, "-", "Re-sends of a trajectory request whose reply timed out");
+  b.number("mission.plan_busy_backoff_s", EF_FIELD(mission.plan_busy_backoff_s), positive, "s",
+           "Wall time before re-sending a request the optimizer refused as busy (doubled each time, at most 30 s)");
+  b.number("mission.optimizer_wait_s", EF_FIELD(mission.optimizer_wait_s), positive, "s",
+           "Wall time to wait for a lost (or busy) optimizer to come back with a request outstanding; then the mission aborts (exit 30)");
   b.choice("mission.energy_verdict", EF_FIELD(mission.energy_verdict), {"warn", "abort"},
            "Pre-flight prediction above the usable energy: fly and flag it (warn, the paper's choice) or abort");
   b.number("mission.post_landing_s", EF_FIELD(mission.post_landing_s), non_negative, "s", "Sim time on the pad after touchdown before the mission ends");

@@ -174,6 +174,8 @@ mission:
   tf_margin_s: 0  # [s] Horizon search: added to the shortest feasible horizon
   plan_timeout_s: 30  # [s] Wall time to wait for one trajectory reply
   plan_retries: 1  # [-] Re-sends of a trajectory request whose reply timed out
+  plan_busy_backoff_s: 1  # [s] Wall time before re-sending a request the optimizer refused as busy (doubled each time, at most 30 s)
+  optimizer_wait_s: 60  # [s] Wall time to wait for a lost (or busy) optimizer to come back with a request outstanding; then the mission aborts (exit 30)
   energy_verdict: warn  # [-] Pre-flight prediction above the usable energy: fly and flag it (warn, the paper's choice) or abort
   post_landing_s: 1  # [s] Sim time on the pad after touchdown before the mission ends
   max_duration_s: 1800  # [s] Sim time after which the mission aborts (a watchdog: a flight that no longer progresses)

@@ -10,17 +10,21 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <condition_variable>
 #include <deque>
 #include <iostream>
 #include <map>
 #include <mutex>
 #include <optional>
+#include <vector>
 
 #include "ecoflight/dds/plant_watch.hpp"
 #include "ecoflight/dds/service.hpp"
 #include "ecoflight/exit_codes.hpp"
+#include "ecoflight/lockstep.hpp"
 #include "mission_core.hpp"
 #include "mission_report.hpp"
 
@@ -33,6 +37,8 @@ using Clock = std::chrono::steady_clock;
 using eprosima::fastrtps::rtps::SampleIdentity;
 
 std::string g_report_dir;  // --report-dir (overrides mission.report_dir)
+constexpr double kFirstResendS = 0.5;  // an unacknowledged request is re-sent after this, then 2x, 4x, ...
+constexpr double kMaxResendS = 4.0;
 
 struct Inbox {
   std::mutex m;
@@ -40,7 +46,10 @@ struct Inbox {
   std::deque<PlantView> states;
   std::deque<EnergyView> energies;
   std::deque<std::pair<PlanReply, SampleIdentity>> replies;
-  std::optional<std::string> optimizer_lost;  // its heartbeat said ERROR / STOPPED
+  std::deque<std::pair<std::uint64_t, SampleIdentity>> acks;  // TrajectoryAccepted: request id, the sample it answers
+  // The optimizer's heartbeats (kill -9 says no goodbye: a silence of sim.peer_timeout_s is a loss).
+  // After a loss a new watch follows whichever instance is heard next (a restart).
+  std::optional<lockstep::PeerWatch> optimizer_watch;
   bool optimizer_seen = false;
   void push(auto&& f) {
     {
@@ -123,9 +132,20 @@ int run(edds::ServiceContext& ctx) {
   auto mode_writer = P.writer<ecoflight::ModeCommandPubSubType>(edds::topic::kModeCommand, edds::QosClass::Command);
   auto request_writer = P.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
   auto state_writer = P.writer<ecoflight::MissionStatePubSubType>(edds::topic::kMissionState, edds::QosClass::Latched);
-  std::map<std::uint64_t, SampleIdentity> sent;  // request id -> the request sample's identity
+  // Request id -> the identities of its samples (re-sends until the optimizer acknowledges one:
+  // a sample written before the optimizer's reader matched ours is lost).
+  std::map<std::uint64_t, std::vector<SampleIdentity>> sent;
+  struct Unacked {
+    ecoflight::TrajectoryRequest msg;
+    Clock::time_point last_send;
+    double resend_s;
+  };
+  std::map<std::uint64_t, Unacked> unacked;
+  const lockstep::PeerWatch::Timing optimizer_timing{cfg.cosim.sim.peer_timeout_s, std::numeric_limits<double>::infinity(), ""};
+  bool optimizer_down = false;  // lost, and no other instance heard since
 
   Inbox in;
+  in.optimizer_watch.emplace("trajectory optimizer", optimizer_timing, Clock::now());
   edds::PlantWatch plant_watch(P, cfg.cosim.sim, cfg.cosim.dds.heartbeat_period_s);  // a plant that goes silent or restarts (kill -9)
   edds::ReaderScope reader_scope(P);  // readers die before the inbox they fill
   P.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry, [&](const ecoflight::PlantState& s) {
@@ -153,7 +173,8 @@ int run(edds::ServiceContext& ctx) {
       [&](const ecoflight::TrajectoryReply& r, const eprosima::fastdds::dds::SampleInfo& info) {
         PlanReply p;
         p.request_id = r.request_id();
-        p.status = static_cast<int>(r.status()) <= 4 ? static_cast<PlanStatus>(static_cast<int>(r.status())) : PlanStatus::Error;
+        p.status = static_cast<int>(r.status()) <= static_cast<int>(PlanStatus::Busy) ? static_cast<PlanStatus>(static_cast<int>(r.status()))
+                                                                                      : PlanStatus::Error;
         p.reason = r.reason();
         p.energy_J = r.energy_J();
         p.iterations = r.iterations();
@@ -163,18 +184,23 @@ int run(edds::ServiceContext& ctx) {
         p.controls.assign(r.controls().begin(), r.controls().end());
         in.push([&] { in.replies.emplace_back(std::move(p), info.related_sample_identity); });
       });
-  P.reader<ecoflight::ServiceStatusPubSubType>(
+  P.reader_with_info<ecoflight::TrajectoryAcceptedPubSubType>(
+      edds::topic::kTrajectoryAccepted, edds::QosClass::Command,
+      [&](const ecoflight::TrajectoryAccepted& a, const eprosima::fastdds::dds::SampleInfo& info) {
+        in.push([&] { in.acks.emplace_back(a.request_id(), info.related_sample_identity); });
+      },
+      1, false, 64);
+  P.reader_with_info<ecoflight::ServiceStatusPubSubType>(
       edds::topic::kStatus, edds::QosClass::Latched,
-      [&](const ecoflight::ServiceStatus& s) {
-        const std::string service = s.service().to_string();
+      [&](const ecoflight::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo& info) {
+        if (s.service().to_string() != "trajectory_optimizer") return;
         const auto st = s.state();
         const bool ended = st == ecoflight::SERVICE_ERROR || st == ecoflight::SERVICE_STOPPED || st == ecoflight::SERVICE_FINISHED;
-        if (service == "trajectory_optimizer")
-          in.push([&] {
-            in.optimizer_seen = !ended;
-            if (ended) in.optimizer_lost = "the trajectory optimizer's heartbeat says " + std::string(st == ecoflight::SERVICE_ERROR ? "ERROR" : "it stopped") +
-                                           (s.detail().size() ? ": " + s.detail().to_string() : std::string());
-          });
+        in.push([&] {
+          in.optimizer_seen = !ended;
+          in.optimizer_watch->heartbeat(edds::writer_instance(info), edds::peer_state_of(static_cast<int>(st)), s.step(),
+                                        s.detail().to_string(), Clock::now());
+        });
       },
       16);
 
@@ -222,13 +248,19 @@ int run(edds::ServiceContext& ctx) {
     // discovered), so that the plant, which holds the step meanwhile, waits for the mission.
     // A mission that just ended says so first: a RUNNING in between would tell the plant, which has
     // held this step for the planning, that the mission is neither busy nor failed, only late.
+    // A mission that stops planning says RUNNING only after the held step's answer is written: a
+    // plant that has waited longer than sim.lockstep_timeout_s for it (a plan that took that long,
+    // e.g. re-sent to a restarted optimizer) would otherwise see a mission neither busy nor done.
     const bool now_planning = core.waiting_for_plan() || core.deferred_step().has_value();
+    bool say_running = false;
     if (out.done && core.exit_code() != exit_code::kOk) {
       planning = now_planning;
     } else if (now_planning != planning) {
       planning = now_planning;
-      ctx.heartbeat.set(planning ? edds::Heartbeat::State::Waiting : edds::Heartbeat::State::Running,
-                        planning ? core.waiting_detail(wall()) : std::string(to_string(core.phase())));
+      if (planning)
+        ctx.heartbeat.set(edds::Heartbeat::State::Waiting, core.waiting_detail(wall()));
+      else
+        say_running = true;
     }
     for (const auto& r : out.requests) {
       if (!wait_for_optimizer(cfg.mission.plan_timeout_s))
@@ -237,7 +269,8 @@ int run(edds::ServiceContext& ctx) {
       auto msg = to_msg(r, vid);
       eprosima::fastrtps::rtps::WriteParams params;
       if (!request_writer.write(msg, params)) spdlog::error("DDS refused trajectory request {}", r.request_id);
-      sent[r.request_id] = params.sample_identity();
+      sent[r.request_id].push_back(params.sample_identity());
+      unacked[r.request_id] = Unacked{msg, Clock::now(), kFirstResendS};
     }
     if (out.answer) {
       auto msg = to_msg(*out.answer, vid);
@@ -245,6 +278,7 @@ int run(edds::ServiceContext& ctx) {
       answered[out.answer->step] = *out.answer;
       while (answered.size() > 8) answered.erase(answered.begin());
     }
+    if (say_running) ctx.heartbeat.set(edds::Heartbeat::State::Running, std::string(to_string(core.phase())));
     if (out.done && !final_step) {
       final_step = last_tick;
       done_at = Clock::now();
@@ -277,21 +311,37 @@ int run(edds::ServiceContext& ctx) {
     std::deque<PlantView> states;
     std::deque<EnergyView> energies;
     std::deque<std::pair<PlanReply, SampleIdentity>> replies;
+    std::deque<std::pair<std::uint64_t, SampleIdentity>> acks;
     std::optional<std::string> lost;
+    bool optimizer_alive = false;
     {
       std::unique_lock l(in.m);
       in.cv.wait_for(l, std::chrono::milliseconds(50),
-                     [&] { return !in.states.empty() || !in.replies.empty() || !in.energies.empty() || in.optimizer_lost; });
+                     [&] { return !in.states.empty() || !in.replies.empty() || !in.energies.empty(); });
       states.swap(in.states);
       energies.swap(in.energies);
       replies.swap(in.replies);
-      lost.swap(in.optimizer_lost);
+      acks.swap(in.acks);
+      const auto now = Clock::now();
+      if (in.optimizer_watch->lost(now) || in.optimizer_watch->ended_normally(now)) {
+        lost = in.optimizer_watch->verdict(now) == lockstep::PeerWatch::Verdict::Restarted
+                   ? "trajectory optimizer restarted: a new instance, and the request in flight was lost with the old one"
+                   : in.optimizer_watch->message(now);
+        in.optimizer_watch.emplace("trajectory optimizer", optimizer_timing, now);  // follows the next instance heard
+        in.optimizer_seen = false;
+      }
+      optimizer_alive = in.optimizer_watch->verdict(now) == lockstep::PeerWatch::Verdict::Alive;
     }
+    for (const auto& [id, rel] : acks)
+      if (auto it = sent.find(id); it != sent.end() && std::find(it->second.begin(), it->second.end(), rel) != it->second.end())
+        unacked.erase(id);
     for (const auto& e : energies) handle(core.on_energy(e));
     for (auto& [rep, rel] : replies) {
       const auto it = sent.find(rep.request_id);
       if (it == sent.end()) continue;  // another client's, or an earlier run's
-      if (rel != SampleIdentity::unknown() && rel != it->second) continue;  // same id, other request
+      if (rel != SampleIdentity::unknown() && std::find(it->second.begin(), it->second.end(), rel) == it->second.end())
+        continue;  // same id, other request
+      unacked.erase(rep.request_id);
       handle(core.on_reply(rep, wall()));
     }
     for (const auto& s : states) {
@@ -319,9 +369,36 @@ int run(edds::ServiceContext& ctx) {
       if (!final_step)
         publish_state(s.step, s.sim_time_ns, core.along_track_m(s.x), core.route_length_m() - core.along_track_m(s.x));
     }
-    if (lost && core.waiting_for_plan()) {
+    // The optimizer: lost (its heartbeat silent for sim.peer_timeout_s, or it ended) with a request
+    // out, the request waits for another instance; one heard again gets it re-sent.
+    if (lost) {
       spdlog::warn("{}", *lost);
-      handle(core.on_optimizer_lost(*lost, wall()));
+      optimizer_down = true;
+    }
+    if (optimizer_down && optimizer_alive) {
+      optimizer_down = false;
+      spdlog::info("a trajectory optimizer is heard again");
+      handle(core.on_optimizer_back(wall()));
+    }
+    if (optimizer_down && core.outstanding_request_id()) {
+      unacked.erase(*core.outstanding_request_id());
+      handle(core.on_optimizer_lost(lost.value_or("the trajectory optimizer is lost"), wall()));
+    }
+    // Re-send (same request, same id) what the optimizer has not acknowledged yet.
+    for (auto it = unacked.begin(); it != unacked.end();) {
+      if (core.outstanding_request_id() != it->first) {
+        it = unacked.erase(it);
+        continue;
+      }
+      auto& u = it->second;
+      if (Clock::now() - u.last_send >= std::chrono::duration<double>(u.resend_s)) {
+        eprosima::fastrtps::rtps::WriteParams params;
+        if (request_writer.write(u.msg, params)) sent[it->first].push_back(params.sample_identity());
+        spdlog::info("request {} not acknowledged after {:.1f} s: sent again", it->first, u.resend_s);
+        u.last_send = Clock::now();
+        u.resend_s = std::min(2.0 * u.resend_s, kMaxResendS);
+      }
+      ++it;
     }
     // The plant followed (PlantWatch: its first instance; a twin's heartbeats are not ours) ended,
     // failed, went silent or restarted.

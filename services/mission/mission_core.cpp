@@ -17,6 +17,7 @@ constexpr int kHold = 0, kCruise = 1, kTrajectory = 2, kIdle = 4, kLand = 5;
 constexpr int kPhaseHover = 0, kPhaseTakeoff = 1, kPhaseCruise = 2, kPhaseLanding = 3;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr int kFinalAttempts = 3;  // final solves after a horizon search (each 1 resolution longer)
+constexpr double kMaxBusyBackoffS = 30.0;  // the busy back-off doubles up to this
 constexpr int kMaxReasserts = 10;  // re-sent desired modes before the mission gives up
 
 std::string num(double v, int precision = 4) {
@@ -64,6 +65,7 @@ const char* to_string(PlanStatus s) {
     case PlanStatus::Infeasible: return "INFEASIBLE";
     case PlanStatus::Invalid: return "INVALID_REQUEST";
     case PlanStatus::Error: return "ERROR";
+    case PlanStatus::Busy: return "BUSY";
     case PlanStatus::Timeout: return "TIMEOUT";
   }
   return "?";
@@ -118,6 +120,11 @@ std::uint64_t MissionCore::flown_request_id() const { return flown_ ? flown_->re
 int MissionCore::exit_code() const { return aborted_code_; }
 
 std::string MissionCore::waiting_detail(double wall_s) const {
+  if (pending_)
+    return "re-sending the " + std::string(to_string(pending_->request.purpose)) + " request " +
+           (pending_->busy ? "after the optimizer's busy back-off" : "once a trajectory optimizer is back") + " (waited " +
+           num(wall_s - optimizer_wait_since_.value_or(wall_s), 3) + " s of mission.optimizer_wait_s = " + num(cfg_.mission.optimizer_wait_s) +
+           " s)";
   if (!outstanding_) return "";
   const auto& r = outstanding_->request;
   return "planning " + std::string(to_string(r.purpose)) + (r.probe ? " probe" : "") + " (request " + std::to_string(r.request_id) +
@@ -719,11 +726,17 @@ MissionCore::Output MissionCore::on_reply(const PlanReply& r, double wall_s) {
   rec.answered = true;
   report_.plan_wait_wall_s += rec.wait_wall_s;
   const PlanRequest req = outstanding_->request;
+  const Outstanding o = *outstanding_;
   outstanding_.reset();
   out.events.push_back("reply " + std::to_string(r.request_id) + ": " + to_string(r.status) + " (" + r.reason + "), " + num(r.energy_J, 7) +
                        " J, " + std::to_string(r.iterations) + " iterations, solve " + num(r.solve_time_s, 3) + " s, waited " +
                        num(rec.wait_wall_s, 3) + " s");
   if (done_) return out;
+  if (r.status == PlanStatus::Busy) {  // the optimizer's state, not the request's fault: the same request later
+    send_later(o, true, wall_s, "the optimizer is busy (" + r.reason + ")", out);
+    return out;
+  }
+  optimizer_wait_since_.reset();
   if (req.purpose == Purpose::Prediction) {
     finish_prediction(&r);
     if (r.status != PlanStatus::Ok) out.events.push_back("the prediction's landing plan failed; the prediction leaves the landing out");
@@ -743,13 +756,62 @@ MissionCore::Output MissionCore::on_plant_ended(const std::string& why) {
   return out;
 }
 
+void MissionCore::send_later(const Outstanding& o, bool busy, double wall_s, const std::string& why, Output& out) {
+  if (!optimizer_wait_since_) {
+    optimizer_wait_since_ = wall_s;
+    busy_backoff_s_ = cfg_.mission.plan_busy_backoff_s;
+  }
+  const double at = busy ? wall_s + busy_backoff_s_ : wall_s;
+  out.events.push_back("request " + std::to_string(o.request.request_id) + ": " + why + "; " +
+                       (busy ? "re-sending it in " + num(busy_backoff_s_, 3) + " s" : std::string("re-sending it once an optimizer is back")) +
+                       " (mission.optimizer_wait_s = " + num(cfg_.mission.optimizer_wait_s) + " s)");
+  if (busy) busy_backoff_s_ = std::min(2.0 * busy_backoff_s_, kMaxBusyBackoffS);
+  pending_ = Pending{o.request, o.attempt + 1, busy, at};
+}
+
 MissionCore::Output MissionCore::on_optimizer_lost(const std::string& why, double wall_s) {
-  if (!outstanding_ || done_) return {};
-  return on_wall_clock_impl(wall_s, why);
+  Output out;
+  if (!outstanding_ || done_) return out;
+  PlanRecord& rec = report_.plans[outstanding_->record];
+  rec.status = PlanStatus::Timeout;
+  rec.reason = why;
+  rec.wait_wall_s = wall_s - outstanding_->sent_wall_s;
+  report_.plan_wait_wall_s += rec.wait_wall_s;
+  const Outstanding o = *outstanding_;
+  outstanding_.reset();
+  send_later(o, false, wall_s, why, out);
+  return out;
+}
+
+MissionCore::Output MissionCore::on_optimizer_back(double wall_s) {
+  Output out;
+  if (!pending_ || pending_->busy || done_) return out;
+  const Pending p = *pending_;
+  pending_.reset();
+  out.events.push_back("a trajectory optimizer is back after " + num(wall_s - optimizer_wait_since_.value_or(wall_s), 3) + " s");
+  send(p.request, wall_s, out, p.attempt);
+  return out;
 }
 
 MissionCore::Output MissionCore::on_wall_clock(double wall_s) {
-  if (!outstanding_ || done_) return {};
+  if (done_) return {};
+  if (pending_) {
+    Output out;
+    if (wall_s - optimizer_wait_since_.value_or(wall_s) > cfg_.mission.optimizer_wait_s) {
+      const Pending p = *pending_;
+      pending_.reset();
+      abort(std::string(p.busy ? "the trajectory optimizer stayed busy" : "no trajectory optimizer came back") + " for the " +
+                to_string(p.request.purpose) + " request " + std::to_string(p.request.request_id) + " within mission.optimizer_wait_s = " +
+                num(cfg_.mission.optimizer_wait_s) + " s",
+            out);
+    } else if (pending_->busy && wall_s >= pending_->resend_wall_s) {
+      const Pending p = *pending_;
+      pending_.reset();
+      send(p.request, wall_s, out, p.attempt);
+    }
+    return out;
+  }
+  if (!outstanding_) return {};
   if (wall_s - outstanding_->sent_wall_s < cfg_.mission.plan_timeout_s) return {};
   return on_wall_clock_impl(wall_s, "no reply within " + num(cfg_.mission.plan_timeout_s) + " s");
 }
@@ -796,6 +858,7 @@ void MissionCore::abort(const std::string& why, Output& out) {
   const PlantView s = deferred_state_ ? *deferred_state_ : (last_state_ ? *last_state_ : PlantView{});
   search_.reset();
   outstanding_.reset();
+  pending_.reset();
   desired_ = hold_or_idle(s);
   enter(Phase::Aborted, s, why, out);
   report_.end_phase = Phase::Aborted;

@@ -84,8 +84,9 @@ struct PlanRequest {
   std::array<double, 3> destination_m{};
 };
 
-/// = IDL TrajectoryStatus for the first five; Timeout: no reply in mission.plan_timeout_s.
-enum class PlanStatus : int { Ok = 0, MaxIterations, Infeasible, Invalid, Error, Timeout };
+/// = IDL TrajectoryStatus for the first six; Timeout: no reply in mission.plan_timeout_s, or the
+/// optimizer was lost with the request outstanding.
+enum class PlanStatus : int { Ok = 0, MaxIterations, Infeasible, Invalid, Error, Busy, Timeout };
 const char* to_string(PlanStatus s);
 
 struct PlanReply {
@@ -219,9 +220,12 @@ class MissionCore {
   Output on_reply(const PlanReply& r, double wall_s);
   /// Reply timeouts; call now and then (every 0.1 s) while a request is out.
   Output on_wall_clock(double wall_s);
-  /// The optimizer is gone (its heartbeat says so): the outstanding request fails now, as if it
-  /// had timed out (retry or abort, by mission.plan_retries).
+  /// The optimizer is gone (its heartbeat stopped or said it ended): the outstanding request is
+  /// sent again once an optimizer is back (on_optimizer_back); none within mission.optimizer_wait_s
+  /// of the loss aborts the mission (on_wall_clock).
   Output on_optimizer_lost(const std::string& why, double wall_s);
+  /// An optimizer's heartbeat is heard again after a loss (a restarted instance).
+  Output on_optimizer_back(double wall_s);
   /// The plant ended before the mission did: abort with the reason.
   Output on_plant_ended(const std::string& why);
   /// The monitor's latest state. May complete the final tick (which waits for its step).
@@ -229,7 +233,11 @@ class MissionCore {
 
   Phase phase() const { return phase_; }
   const std::string& detail() const { return detail_; }
-  bool waiting_for_plan() const { return outstanding_.has_value(); }
+  bool waiting_for_plan() const { return outstanding_.has_value() || pending_.has_value(); }
+  /// The request sent and not answered yet (none while a re-send waits for back-off or an optimizer).
+  std::optional<std::uint64_t> outstanding_request_id() const {
+    return outstanding_ ? std::optional<std::uint64_t>(outstanding_->request.request_id) : std::nullopt;
+  }
   std::string waiting_detail(double wall_s) const;
   std::optional<std::uint64_t> deferred_step() const { return deferred_; }
   const Report& report() const { return report_; }
@@ -262,6 +270,14 @@ class MissionCore {
     int attempt;                     // 0 = first send
     std::size_t record;              // index into report_.plans
   };
+  /// A request to send again: refused as busy (at resend_wall_s), or its optimizer was lost (when
+  /// one is back).
+  struct Pending {
+    PlanRequest request;
+    int attempt;
+    bool busy;
+    double resend_wall_s;
+  };
 
   // Helpers.
   ModeOut mode(std::uint64_t step, std::int64_t t_ns, int plant_mode, int flight_phase);
@@ -280,6 +296,7 @@ class MissionCore {
   void abort(const std::string& why, Output& out);
   void check_mode_kept(const PlantView& s, Output& out);
   Output on_wall_clock_impl(double wall_s, const std::string& reason);
+  void send_later(const Outstanding& o, bool busy, double wall_s, const std::string& why, Output& out);
   void finish(Output& out);
   void update_phase_stats(const PlantView& s);
   void close_phase(const PlantView& s);
@@ -307,6 +324,9 @@ class MissionCore {
   bool prediction_done_ = false;
   std::optional<Search> search_;
   std::optional<Outstanding> outstanding_;
+  std::optional<Pending> pending_;
+  std::optional<double> optimizer_wait_since_;  // wall time of the first busy refusal or loss in a row
+  double busy_backoff_s_ = 0.0;
   std::optional<std::uint64_t> deferred_;  // lockstep: the step whose answer is held back
   std::optional<PlantView> deferred_state_;
   ModeOut desired_;                        // the current desired mode (repeated every tick)

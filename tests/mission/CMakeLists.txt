@@ -27,7 +27,8 @@ target_compile_definitions(ecoflight_mission_multiprocess_tests PRIVATE
   ECOFLIGHT_MISSION_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/mission.yaml"
   ECOFLIGHT_MISSION_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/runs")
 foreach(entry mission_lockstep:LockstepFlightLandsOnThePadTwiceBitIdenticalAndAsInOneProcess
-              mission_optimizer_killed:AnOptimizerKilledDuringCruiseAbortsTheMissionAndStopsThePlantNoHang
+              mission_optimizer_killed:AnOptimizerKilledDuringCruiseAndNeverBackAbortsTheMissionAndStopsThePlantNoHang
+              mission_optimizer_restarted:AnOptimizerKilledDuringTheLandingRequestAndRestartedLandsAsUninterrupted
               mission_realtime:RealTimeFlightOnAShortRouteLands)
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 name)
@@ -37,7 +38,7 @@ foreach(entry mission_lockstep:LockstepFlightLandsOnThePadTwiceBitIdenticalAndAs
 endforeach()
 # kill -9 of the optimizer: on UDP only, so that it leaves no shared-memory port behind (a later
 # participant reusing a dead one's port can receive nothing: docs/reliability.md).
-set_tests_properties(mission_optimizer_killed PROPERTIES
+set_tests_properties(mission_optimizer_killed mission_optimizer_restarted PROPERTIES
                      ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
 
 # The local launcher's exit codes and teardown.

@@ -203,18 +203,106 @@ TEST(MissionCore, AReplyThatNeverComesIsRetriedThenTheMissionAborts) {
   EXPECT_EQ(d.core.report().plans.back().status, PlanStatus::Timeout);
 }
 
-TEST(MissionCore, ALostPredictionDoesNotStopTheFlightAndALostOptimizerFailsAtOnce) {
+TEST(MissionCore, ALostPredictionDoesNotStopTheFlightAndAnOptimizerThatNeverComesBackAbortsAfterTheWait) {
   Config c = mission_config();
   c.mission.plan_retries = 0;
+  c.mission.optimizer_wait_s = 20.0;
   Driver d(c);
   d.tick(pad_state(0));
   d.take(d.core.on_wall_clock(c.mission.plan_timeout_s + 1.0));  // the prediction times out
   EXPECT_FALSE(d.core.prediction().landing_known);
   ASSERT_TRUE(d.core.waiting_for_plan());
   EXPECT_EQ(d.requests.back().purpose, Purpose::Takeoff);
+  d.wall = c.mission.plan_timeout_s + 2.0;
+  const std::size_t sent = d.requests.size();
   d.take(d.core.on_optimizer_lost("the trajectory optimizer's heartbeat says it stopped", d.wall));
+  EXPECT_EQ(d.core.phase(), Phase::Preflight);  // waits for an optimizer: the plant holds the step
+  EXPECT_TRUE(d.core.waiting_for_plan());
+  EXPECT_FALSE(d.core.outstanding_request_id().has_value());
+  EXPECT_TRUE(joined(d.events, "re-sending it once an optimizer is back"));
+  d.take(d.core.on_wall_clock(d.wall + 19.0));
+  EXPECT_EQ(d.core.phase(), Phase::Preflight);
+  EXPECT_EQ(d.requests.size(), sent);  // nothing sent into the void
+  d.take(d.core.on_wall_clock(d.wall + 20.5));
   EXPECT_EQ(d.core.phase(), Phase::Aborted);
-  EXPECT_NE(d.core.report().end_reason.find("heartbeat says it stopped"), std::string::npos);
+  EXPECT_EQ(d.core.exit_code(), exit_code::kMissionAborted);
+  EXPECT_NE(d.core.report().end_reason.find("no trajectory optimizer came back for the take-off request"), std::string::npos)
+      << d.core.report().end_reason;
+  EXPECT_NE(d.core.report().end_reason.find("mission.optimizer_wait_s = 20 s"), std::string::npos) << d.core.report().end_reason;
+}
+
+TEST(MissionCore, ARequestLostWithItsOptimizerIsSentAgainUnchangedToTheNextOne) {
+  Driver d(mission_config());
+  d.tick(pad_state(0));
+  const PlanRequest first = d.requests.back();
+  d.wall = 3.0;
+  d.take(d.core.on_optimizer_lost("trajectory optimizer lost: no heartbeat", d.wall));
+  EXPECT_EQ(d.requests.size(), 1u);
+  d.wall = 9.0;
+  d.take(d.core.on_optimizer_back(d.wall));
+  ASSERT_EQ(d.requests.size(), 2u);
+  const PlanRequest again = d.requests.back();
+  EXPECT_NE(again.request_id, first.request_id);
+  EXPECT_EQ(again.purpose, first.purpose);
+  EXPECT_EQ(again.x0, first.x0);
+  EXPECT_EQ(again.xf, first.xf);
+  EXPECT_EQ(again.tf_s, first.tf_s);
+  EXPECT_EQ(again.nodes, first.nodes);
+  EXPECT_EQ(d.core.outstanding_request_id(), again.request_id);
+  EXPECT_EQ(d.core.report().plans.front().status, PlanStatus::Timeout);
+  // The flight goes on as if nothing happened.
+  d.serve([](const PlanRequest&) { return true; });
+  EXPECT_EQ(d.core.phase(), Phase::Takeoff);
+}
+
+TEST(MissionCore, ABusyOptimizerIsAskedAgainWithABackOffThatDoublesAndGivenUpOnAfterTheWait) {
+  Config c = mission_config();
+  c.mission.plan_busy_backoff_s = 1.0;
+  c.mission.optimizer_wait_s = 10.0;
+  Driver d(c);
+  d.tick(pad_state(0));
+  auto busy = [&] {
+    PlanReply r = plan_for(d.requests.back(), PlanStatus::Busy);
+    r.reason = "queue full (64 requests waiting)";
+    r.times_s.clear(), r.states.clear(), r.controls.clear();
+    return r;
+  };
+  d.reply(busy());  // wall 0.5: first refusal, re-send at 1.5
+  EXPECT_TRUE(d.core.waiting_for_plan());
+  EXPECT_EQ(d.core.phase(), Phase::Preflight);
+  d.take(d.core.on_wall_clock(1.4));
+  EXPECT_EQ(d.requests.size(), 1u);
+  d.take(d.core.on_wall_clock(1.5));
+  ASSERT_EQ(d.requests.size(), 2u);
+  EXPECT_EQ(d.requests[1].purpose, d.requests[0].purpose);
+  d.wall = 1.5;
+  d.reply(busy());  // wall 2.0: back-off 2 s
+  d.take(d.core.on_wall_clock(3.9));
+  EXPECT_EQ(d.requests.size(), 2u);
+  d.take(d.core.on_wall_clock(4.0));
+  ASSERT_EQ(d.requests.size(), 3u);
+  d.wall = 4.0;
+  d.reply(busy());  // wall 4.5: back-off 4 s, re-send at 8.5
+  d.take(d.core.on_wall_clock(8.5));
+  ASSERT_EQ(d.requests.size(), 4u);
+  d.wall = 10.0;
+  d.reply(busy());  // wall 10.5: 10 s after the first refusal
+  d.take(d.core.on_wall_clock(10.6));
+  EXPECT_EQ(d.core.phase(), Phase::Aborted);
+  EXPECT_NE(d.core.report().end_reason.find("stayed busy"), std::string::npos) << d.core.report().end_reason;
+  EXPECT_EQ(d.core.report().plans.front().status, PlanStatus::Busy);
+}
+
+TEST(MissionCore, ABusyRefusalFollowedByAnAnswerFliesNormally) {
+  Driver d(mission_config());
+  d.tick(pad_state(0));
+  PlanReply r = plan_for(d.requests.back(), PlanStatus::Busy);
+  r.times_s.clear(), r.states.clear(), r.controls.clear();
+  d.reply(r);
+  d.take(d.core.on_wall_clock(d.wall + 1.0));  // mission.plan_busy_backoff_s (1 s) later
+  ASSERT_EQ(d.requests.size(), 2u);
+  d.serve([](const PlanRequest&) { return true; });
+  EXPECT_EQ(d.core.phase(), Phase::Takeoff);
 }
 
 TEST(MissionCore, ARejectedRequestAbortsWithTheReason) {

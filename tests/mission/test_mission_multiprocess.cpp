@@ -159,9 +159,11 @@ TEST(MissionMultiprocess, LockstepFlightLandsOnThePadTwiceBitIdenticalAndAsInOne
   EXPECT_EQ(std::stoull(a.at("final_step")), off.report.final_step);
 }
 
-TEST(MissionMultiprocess, AnOptimizerKilledDuringCruiseAbortsTheMissionAndStopsThePlantNoHang) {
+TEST(MissionMultiprocess, AnOptimizerKilledDuringCruiseAndNeverBackAbortsTheMissionAndStopsThePlantNoHang) {
   std::string cfg = read_file(ECOFLIGHT_MISSION_CONFIG);
-  cfg += "mission:\n  plan_timeout_s: 10\n  plan_retries: 1\n";  // the take-off's solves must fit on a loaded machine
+  // The take-off's solves must fit on a loaded machine; the landing request then waits 15 s for an
+  // optimizer to come back, and none does.
+  cfg += "mission:\n  plan_timeout_s: 10\n  plan_retries: 1\n  optimizer_wait_s: 15\n";
   MissionRun r("optimizer_killed", 2, cfg);
   // The test watches the mission's phase on DDS.
   std::mutex m;
@@ -184,7 +186,7 @@ TEST(MissionMultiprocess, AnOptimizerKilledDuringCruiseAbortsTheMissionAndStopsT
     ASSERT_FALSE(r.proc("plant").poll().has_value()) << tail(r.proc("plant").err_log());
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  r.proc("trajectory_optimizer").signal(SIGKILL);  // no goodbye heartbeat: only the reply timeout can tell
+  r.proc("trajectory_optimizer").signal(SIGKILL);  // no goodbye heartbeat: its silence tells
   const auto t_kill = Clock::now();
   const int mission = r.wait_exit("mission", 120);
   const int plant = r.wait_exit("plant", 30);
@@ -195,12 +197,76 @@ TEST(MissionMultiprocess, AnOptimizerKilledDuringCruiseAbortsTheMissionAndStopsT
   EXPECT_EQ(r.wait_exit("energy_monitor", 30), exit_code::kPlantLost);
   EXPECT_EQ(r.wait_exit("cruise_regulator", 30), exit_code::kPlantLost);
   const std::string mlog = r.proc("mission").err_log();
-  EXPECT_NE(mlog.find("retrying"), std::string::npos) << tail(mlog);
-  EXPECT_NE(mlog.find("no reply from the trajectory optimizer"), std::string::npos) << tail(mlog);
+  EXPECT_NE(mlog.find("re-sending it once an optimizer is back"), std::string::npos) << tail(mlog);
+  EXPECT_NE(mlog.find("no trajectory optimizer came back for the landing request"), std::string::npos) << tail(mlog);
+  EXPECT_NE(mlog.find("mission.optimizer_wait_s = 15 s"), std::string::npos) << tail(mlog);
   EXPECT_NE(r.proc("plant").err_log().find("mission failed"), std::string::npos) << tail(r.proc("plant").err_log());
   const auto s = read_summary(r.dir() / "report" / "summary.csv");
   EXPECT_EQ(s.at("outcome"), "aborted");
-  std::cout << "killed during cruise: mission exit " << mission << ", plant exit " << plant << ", " << took << " s after the kill" << std::endl;
+  std::cout << "killed during cruise, never back: mission exit " << mission << ", plant exit " << plant << ", " << took << " s after the kill"
+            << std::endl;
+}
+
+TEST(MissionMultiprocess, AnOptimizerKilledDuringTheLandingRequestAndRestartedLandsAsUninterrupted) {
+  // kill -9 the optimizer while it solves one of the mission's landing requests and start a new
+  // one at once (a container restart): the mission learns of the loss from the heartbeat's silence,
+  // re-sends the request to the new instance, and lands. In lockstep nothing moves meanwhile, and
+  // the optimizer is deterministic, so the flight is the uninterrupted one to the last bit.
+  std::string cfg = read_file(ECOFLIGHT_MISSION_CONFIG);
+  cfg += "mission:\n  plan_timeout_s: 120\n  optimizer_wait_s: 120\n";  // the loss, not a timeout, must tell
+  MissionRun r("optimizer_restarted", 4, cfg);
+  r.start_all();
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  // The mission's landing request at the landing start ("request N: landing, tf ...", the full
+  // 500-node solve after the probe), then the optimizer solving it.
+  const std::regex landing_request("request ([0-9]+): landing, tf");
+  std::string id;
+  const auto deadline = Clock::now() + std::chrono::seconds(300);
+  while (id.empty()) {
+    std::smatch mm;
+    const std::string mlog = r.proc("mission").err_log();
+    if (std::regex_search(mlog, mm, landing_request)) id = mm[1];
+    ASSERT_LT(Clock::now(), deadline) << "no landing request:\n" << tail(mlog);
+    ASSERT_FALSE(r.proc("plant").poll().has_value()) << tail(r.proc("plant").err_log());
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  while (r.proc("trajectory_optimizer").err_log().find("solving request " + id) == std::string::npos) {
+    ASSERT_LT(Clock::now(), deadline) << "the optimizer never solved request " << id << ":\n" << tail(r.proc("trajectory_optimizer").err_log());
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  r.proc("trajectory_optimizer").signal(SIGKILL);
+  ASSERT_TRUE(r.proc("trajectory_optimizer").wait_for(10).has_value());
+  const auto t_kill = Clock::now();
+  r.start("trajectory_optimizer", ECOFLIGHT_OPTIMIZER_BIN);  // the restart: a new instance
+  const int plant = r.wait_exit("plant", 400);
+  EXPECT_EQ(plant, 0) << tail(r.proc("plant").err_log());
+  EXPECT_EQ(r.wait_exit("mission", 30), 0) << tail(r.proc("mission").err_log());
+  for (const char* s : {"energy_monitor", "cruise_regulator"}) EXPECT_EQ(r.wait_exit(s, 30), 0) << s << ":\n" << tail(r.proc(s).err_log());
+  r.proc("trajectory_optimizer").signal(SIGTERM);
+  EXPECT_EQ(r.wait_exit("trajectory_optimizer", 30), 0);
+  const std::string mlog = r.proc("mission").err_log();
+  // Killed mid-solve (not after its reply): the mission saw the loss with this request out.
+  EXPECT_NE(mlog.find("request " + id + ": trajectory optimizer "), std::string::npos) << tail(mlog);
+  EXPECT_NE(mlog.find("a trajectory optimizer is back"), std::string::npos) << tail(mlog);
+  const auto s = read_summary(r.dir() / "report" / "summary.csv");
+  ASSERT_EQ(s.at("outcome"), "landed");
+  // The uninterrupted flight: the same mission in one process (the lockstep test shows the services
+  // give it bit for bit).
+  const auto off = test_support::run_offline_mission(load_config_file(ECOFLIGHT_MISSION_CONFIG));
+  auto digits = [](double v) {
+    std::ostringstream e;
+    e.precision(17);
+    e << v;
+    return e.str();
+  };
+  EXPECT_EQ(s.at("plant_energy_eq28_J"), digits(off.report.final_plant_energy_J)) << "the restart changed the flight";
+  EXPECT_EQ(std::stoull(s.at("final_step")), off.report.final_step);
+  EXPECT_EQ(s.at("touchdown_position_error_m"), digits(off.report.touchdown_position_error_m));
+  const double e = std::stod(s.at("plant_energy_eq28_J"));
+  EXPECT_LT(std::abs(e - off.report.final_plant_energy_J) / off.report.final_plant_energy_J, 1e-9);
+  std::cout << "optimizer killed during landing request " << id << " and restarted: landed, plant energy " << s.at("plant_energy_eq28_J")
+            << " J (uninterrupted " << digits(off.report.final_plant_energy_J) << " J), touchdown " << s.at("touchdown_position_error_m")
+            << " m; the flight ended " << std::chrono::duration<double>(Clock::now() - t_kill).count() << " s after the kill" << std::endl;
 }
 
 TEST(MissionMultiprocess, RealTimeFlightOnAShortRouteLands) {

@@ -34,6 +34,8 @@ struct MissionConfig {
   double tf_margin_s = 0.0;                   // added to the shortest feasible tf
   double plan_timeout_s = 30.0;               // wall time to wait for one reply
   long plan_retries = 1;                      // re-sends of a request that timed out
+  double plan_busy_backoff_s = 1.0;           // first wait before re-sending a request refused as busy
+  double optimizer_wait_s = 60.0;             // wall time to wait for a lost or busy optimizer, then abort
   std::string energy_verdict = "warn";        // warn | abort: a prediction above the usable energy
   double post_landing_s = 1.0;                // sim time on the pad before the mission ends
   double max_duration_s = 1800.0;             // sim time after which the mission aborts (a watchdog)

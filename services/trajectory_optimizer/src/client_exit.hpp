@@ -9,6 +9,8 @@ namespace ecoflight::trajopt {
 /// Whose fault a refusal is decides the code: the request's (kTrajectoryInvalid, 21: do not resend
 /// it unchanged) or the service's state (kTrajectoryBusy, 23: queue full or stopping, retry later).
 /// A solve without success, and a status this client does not know, is kTrajectoryFailed (22).
+/// The retryable class (--retries) is 23 with kTrajectoryServiceLost (24) and kTrajectoryTimeout
+/// (20), which come from the client's wait, not from a reply; docs/cosimulation.md has the table.
 inline int client_exit_code(ReplyStatus status) {
   switch (status) {
     case ReplyStatus::Ok: return exit_code::kOk;
