@@ -56,8 +56,11 @@ if(TARGET ecoflight-trajectory-optimizer)
   # it can be left out: ctest -LE burst.
   add_test(NAME optimizer_service.FiftyConcurrentClientsEachGetTheirOwnCorrectReply
            COMMAND ecoflight_trajopt_service_mp_tests --gtest_filter=TrajectoryServiceMp.FiftyConcurrentClientsEachGetTheirOwnCorrectReply)
+  # On the UDP-only profile: with the default transports (shared memory + UDP) some of 50 clients
+  # started at once never matched the service's reader (docs/performance.md).
   set_tests_properties(optimizer_service.FiftyConcurrentClientsEachGetTheirOwnCorrectReply PROPERTIES
-                       TIMEOUT 900 LABELS "optimizer;multiprocess;burst" RESOURCE_LOCK cosim_cpu)
+                       TIMEOUT 900 LABELS "optimizer;multiprocess;burst" RESOURCE_LOCK cosim_cpu
+                       ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
 endif()
 
 # Timed CLI (not a test): nnz(L) and factorisation time of the KKT matrix in three row orders

@@ -505,8 +505,10 @@ TEST_F(TrajectoryServiceMp, ClientRetriesWhenBusy) {
   // --queue-capacity 1: one request solved, one waiting, a third is refused BUSY. Without --retries
   // that is exit 23; with them the client backs off and is served once the queue has room.
   Child svc("service", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--queue-capacity", "1"}, env_, dir_ / "service.log");
-  Child a("client_a", {ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "300", "--request-id", "9101", "--timeout", "300", "-q"}, env_,
-          dir_ / "client_a.log");
+  // A long first solve (the infeasible 2.57 kg take-off in 22 s on 500 nodes: seconds of Ipopt
+  // iterations, exit 22), so that the queue is still full when the last two clients ask.
+  Child a("client_a", {ECOFLIGHT_PLAN_CLIENT_EXE, "takeoff", "--tf", "22", "-N", "500", "--request-id", "9101", "--timeout", "300", "-q"},
+          env_, dir_ / "client_a.log");
   const auto deadline = Clock::now() + std::chrono::seconds(120);
   auto wait_log = [&](const std::string& text) {
     while (svc.log().find(text) == std::string::npos) {
@@ -539,7 +541,7 @@ TEST_F(TrajectoryServiceMp, ClientRetriesWhenBusy) {
   EXPECT_NE(c.out.find("service busy"), std::string::npos) << c.out;
   EXPECT_GE(std::stoi(summary_value(c.out, "retries")), 1) << c.out;
   EXPECT_EQ(summary_value(c.out, "request_id"), "9104");
-  EXPECT_EQ(a.wait_for(300).value_or(-1), 0) << a.log();
+  EXPECT_EQ(a.wait_for(300).value_or(-1), ecoflight::exit_code::kTrajectoryFailed) << a.log();
   EXPECT_EQ(b.wait_for(300).value_or(-1), 0) << b.log();
   std::cout << "busy: exit " << busy.code << " without --retries; with them served after " << summary_value(c.out, "retries")
             << " retries, " << summary_value(c.out, "total_s") << " s" << std::endl;
