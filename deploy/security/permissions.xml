@@ -26,6 +26,8 @@
           <topics>
             <topic>*ecoflight/plant/state</topic>
             <topic>*ecoflight/status</topic>
+            <topic>*ecoflight/plant/resume/energy_monitor</topic>
+            <topic>*ecoflight/plant/resume/cruise_regulator</topic>
           </topics>
         </publish>
         <subscribe>
@@ -66,6 +68,7 @@
           <topics>
             <topic>*ecoflight/plant/state</topic>
             <topic>*ecoflight/status</topic>
+            <topic>*ecoflight/plant/resume/energy_monitor</topic>
           </topics>
         </subscribe>
       </allow_rule>
@@ -95,6 +98,7 @@
           <topics>
             <topic>*ecoflight/energy/state</topic>
             <topic>*ecoflight/status</topic>
+            <topic>*ecoflight/plant/resume/cruise_regulator</topic>
           </topics>
         </subscribe>
       </allow_rule>
@@ -128,6 +132,7 @@
             <topic>*ecoflight/energy/state</topic>
             <topic>*ecoflight/trajectory/reply</topic>
             <topic>*ecoflight/status</topic>
+            <topic>*ecoflight/trajectory/accepted</topic>
           </topics>
         </subscribe>
       </allow_rule>
@@ -151,6 +156,7 @@
           <topics>
             <topic>*ecoflight/trajectory/reply</topic>
             <topic>*ecoflight/status</topic>
+            <topic>*ecoflight/trajectory/accepted</topic>
           </topics>
         </publish>
         <subscribe>
@@ -240,6 +246,7 @@
           <topics>
             <topic>*ecoflight/trajectory/reply</topic>
             <topic>*ecoflight/status</topic>
+            <topic>*ecoflight/trajectory/accepted</topic>
           </topics>
         </subscribe>
       </allow_rule>

@@ -325,10 +325,13 @@ TEST_F(TrajectoryServiceMp, ClientLearnsTheServiceDiedMidSolve) {
   const fs::path cfg = dir_ / "config.yaml";
   std::ofstream(cfg) << "version: 1\nsim:\n  peer_timeout_s: 2\n";
   Child svc("service", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()}, env_, dir_ / "service.log");
-  std::vector<std::string> argv{ECOFLIGHT_PLAN_CLIENT_EXE, "--config", cfg.string(), "takeoff", "--tf", "22", "-N", "500", "--timeout", "120", "-q"};
+  std::vector<std::string> argv{ECOFLIGHT_PLAN_CLIENT_EXE, "--config", cfg.string(), "takeoff", "--tf", "22", "-N", "500", "--timeout", "120"};
   Child cl("client", argv, env_, dir_ / "client.log");
   const auto deadline = Clock::now() + std::chrono::seconds(60);
-  while (svc.log().find("solving") == std::string::npos) {
+  // Killed once the client knows the service has the request (its acknowledgement arrived): a
+  // client whose readers have not matched the service yet has nothing to watch, and only its
+  // --timeout bounds the wait (docs/reliability.md).
+  while (svc.log().find("solving") == std::string::npos || cl.log().find("accepted by the service") == std::string::npos) {
     ASSERT_LT(Clock::now(), deadline) << "the service never started solving:\n" << svc.log() << "\nclient:\n" << cl.log();
     ASSERT_FALSE(cl.poll().has_value()) << "the client ended before the solve:\n" << cl.log();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -470,35 +473,58 @@ TEST_F(TrajectoryServiceMp, ClientRetriesOnARestartedService) {
   p.nodes = 300;
   const trajopt::Solution ref = offline(p);
   ASSERT_TRUE(ref.success) << ref.status_text;
-  auto svc = std::make_unique<Child>("service1", std::vector<std::string>{ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()},
-                                     env_, dir_ / "service1.log");
-  Child cl("client",
-           {ECOFLIGHT_PLAN_CLIENT_EXE, "--config", cfg.string(), "landing", "--tf", "22", "-N", "300", "--request-id", "9001", "--timeout",
-            "120", "--retries", "3", "--retry-backoff", "0.5", "-q"},
-           env_, dir_ / "client.log");
-  const auto deadline = Clock::now() + std::chrono::seconds(120);
-  while (svc->log().find("solving request 9001") == std::string::npos) {
-    ASSERT_LT(Clock::now(), deadline) << "the service never started solving:\n" << svc->log() << "\nclient:\n" << cl.log();
-    ASSERT_FALSE(cl.poll().has_value()) << cl.log();
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // The kill must land mid-solve: N = 300 solves in about 0.3 s, so when the test saw the "solving"
+  // line too late (a loaded machine) and the first service answered anyway, the case is run again
+  // with a new request id (at most 3 tries); it says so.
+  for (int run = 0; run < 3; ++run) {
+    const std::string id = std::to_string(9001 + run);
+    const fs::path rdir = dir_ / ("try" + std::to_string(run));
+    fs::create_directories(rdir);
+    auto svc = std::make_unique<Child>("service1", std::vector<std::string>{ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()},
+                                       env_, rdir / "service1.log");
+    Child cl("client",
+             {ECOFLIGHT_PLAN_CLIENT_EXE, "--config", cfg.string(), "landing", "--tf", "22", "-N", "300", "--request-id", id, "--timeout",
+              "120", "--retries", "3", "--retry-backoff", "0.5", "-q"},
+             env_, rdir / "client.log");
+    const auto deadline = Clock::now() + std::chrono::seconds(120);
+    while (svc->log().find("solving request " + id) == std::string::npos) {
+      ASSERT_LT(Clock::now(), deadline) << "the service never started solving:\n" << svc->log() << "\nclient:\n" << cl.log();
+      ASSERT_FALSE(cl.poll().has_value()) << cl.log();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    svc->signal(SIGKILL);
+    ASSERT_TRUE(svc->wait_for(10).has_value());
+    const auto t_kill = Clock::now();
+    Child svc2("service2", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()}, env_, rdir / "service2.log");
+    const auto code = cl.wait_for(240);
+    const double took = std::chrono::duration<double>(Clock::now() - t_kill).count();
+    ASSERT_TRUE(code.has_value()) << cl.log();
+    const std::string out = cl.log();
+    ASSERT_EQ(*code, 0) << out << "\nservice 2:\n" << svc2.log();
+    if (summary_value(out, "retries") == "0" && svc2.log().find("solving request " + id) == std::string::npos) {
+      std::cout << "try " << run + 1 << ": the first service answered before the kill landed; again" << std::endl;
+      continue;
+    }
+    // Two correct ways for the request to reach the new instance: the client saw the first one
+    // die (heartbeat) and retried, or it had no acknowledgement yet and its idempotent re-send
+    // (same id) was taken by the new instance before the death was noticed.
+    if (summary_value(out, "retries") == "0") {
+      EXPECT_NE(summary_value(out, "resends"), "0") << out;
+      std::cout << "the re-send of the unacknowledged request reached the new instance first" << std::endl;
+    } else {
+      // lost: its heartbeat stopped, or none came within sim.peer_timeout_s of its acknowledgement
+      EXPECT_NE(out.find("no reply will come; retry 1 of 3"), std::string::npos) << out;
+      EXPECT_EQ(summary_value(out, "retries"), "1") << out;
+    }
+    EXPECT_EQ(summary_value(out, "request_id"), id) << out;
+    const double e = std::stod(summary_value(out, "energy_J"));
+    EXPECT_NEAR(e, ref.energy_J, kEnergyRelTol * ref.energy_J) << out;
+    EXPECT_NE(svc2.log().find("solving request " + id), std::string::npos) << svc2.log();
+    std::cout << "service killed mid-solve and restarted: the client's retry got the reply " << took << " s after the kill (energy " << e
+              << " J, library " << ref.energy_J << " J)" << std::endl;
+    return;
   }
-  svc->signal(SIGKILL);
-  ASSERT_TRUE(svc->wait_for(10).has_value());
-  const auto t_kill = Clock::now();
-  Child svc2("service2", {ECOFLIGHT_TRAJECTORY_OPTIMIZER_EXE, "--config", cfg.string()}, env_, dir_ / "service2.log");
-  const auto code = cl.wait_for(240);
-  const double took = std::chrono::duration<double>(Clock::now() - t_kill).count();
-  ASSERT_TRUE(code.has_value()) << cl.log();
-  const std::string out = cl.log();
-  ASSERT_EQ(*code, 0) << out << "\nservice 2:\n" << svc2.log();
-  EXPECT_NE(out.find("trajectory optimizer lost"), std::string::npos) << out;
-  EXPECT_EQ(summary_value(out, "retries"), "1") << out;
-  EXPECT_EQ(summary_value(out, "request_id"), "9001") << out;
-  const double e = std::stod(summary_value(out, "energy_J"));
-  EXPECT_NEAR(e, ref.energy_J, kEnergyRelTol * ref.energy_J) << out;
-  EXPECT_NE(svc2.log().find("solving request 9001"), std::string::npos) << svc2.log();
-  std::cout << "service killed mid-solve and restarted: the client's retry got the reply " << took << " s after the kill (energy " << e
-            << " J, library " << ref.energy_J << " J)" << std::endl;
+  FAIL() << "in 3 tries the kill never landed mid-solve";
 }
 
 TEST_F(TrajectoryServiceMp, ClientRetriesWhenBusy) {

@@ -41,3 +41,8 @@ set_tests_properties(security_mission PROPERTIES TIMEOUT 900 LABELS "security;mi
 add_test(NAME security_k8s_manifest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/k8s_secure_manifest.sh ${PROJECT_SOURCE_DIR}
          ${CMAKE_CURRENT_BINARY_DIR}/runs)
 set_tests_properties(security_k8s_manifest PROPERTIES TIMEOUT 120 LABELS "security;deploy" SKIP_RETURN_CODE 77)
+
+# Every topic a service's code opens is in its grant (a topic added without a grant would make the
+# secured deployment refuse the writer or reader at start).
+add_test(NAME security_permissions_cover_topics COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/permissions_cover_topics.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(security_permissions_cover_topics PROPERTIES TIMEOUT 60 LABELS "security")

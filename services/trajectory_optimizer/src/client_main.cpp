@@ -160,6 +160,10 @@ int main(int argc, char** argv) {
           const std::uint64_t inst = edds::writer_instance(info);
           if (!acker) {
             acker = inst;
+            if (!quiet) {
+              std::printf("# request %llu accepted by the service (%u queued)\n", static_cast<unsigned long long>(request_id), a.queued());
+              std::fflush(stdout);
+            }
             if (followed != inst) {  // follow the instance that has the request, not another one heard first
               followed.reset();
               service_watch.emplace("trajectory optimizer",
