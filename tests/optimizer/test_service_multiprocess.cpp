@@ -544,8 +544,10 @@ TEST_F(TrajectoryServiceMp, ClientRetriesWhenBusy) {
     return true;
   };
   ASSERT_TRUE(wait_log("solving request 9101")) << svc.log();
-  Child b("client_b", {ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "50", "--request-id", "9102", "--timeout", "300", "-q"}, env_,
-          dir_ / "client_b.log");
+  // The queued one is as long (it keeps the queue full while the last two clients discover the
+  // service; with a short one the queue was sometimes empty again by then and the case skipped).
+  Child b("client_b", {ECOFLIGHT_PLAN_CLIENT_EXE, "takeoff", "--tf", "22", "-N", "500", "--request-id", "9102", "--timeout", "300", "-q"},
+          env_, dir_ / "client_b.log");
   ASSERT_TRUE(wait_log("received request 9102")) << svc.log();
   Child busy_c("client_busy", {ECOFLIGHT_PLAN_CLIENT_EXE, "landing", "-N", "50", "--request-id", "9103", "--timeout", "60", "-q"}, env_,
                dir_ / "client_busy.log");
@@ -568,7 +570,7 @@ TEST_F(TrajectoryServiceMp, ClientRetriesWhenBusy) {
   EXPECT_GE(std::stoi(summary_value(c.out, "retries")), 1) << c.out;
   EXPECT_EQ(summary_value(c.out, "request_id"), "9104");
   EXPECT_EQ(a.wait_for(300).value_or(-1), ecoflight::exit_code::kTrajectoryFailed) << a.log();
-  EXPECT_EQ(b.wait_for(300).value_or(-1), 0) << b.log();
+  EXPECT_EQ(b.wait_for(300).value_or(-1), ecoflight::exit_code::kTrajectoryFailed) << b.log();
   std::cout << "busy: exit " << busy.code << " without --retries; with them served after " << summary_value(c.out, "retries")
             << " retries, " << summary_value(c.out, "total_s") << " s" << std::endl;
 }
