@@ -5,12 +5,15 @@
 # A finding fails its test (halt_on_error). The rest of the arguments go to ctest, e.g.
 #   scripts/sanitize.sh asan -L unit            # the unit tests only
 #   scripts/sanitize.sh tsan -R 'PlantCore|Lockstep'
+# `fuzz` uses scripts/fuzz.sh's clang build (build-fuzz/, ASan + UBSan on every target it builds;
+# run fuzz.sh first): no second build, but no DDS code (fastcdr does not compile with clang in
+# C++20), so only tests without DDS. CI runs it that way.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 KIND=${1:-}
 case "$KIND" in
-  asan | tsan) shift ;;
-  *) echo "usage: $0 asan|tsan [ctest arguments]" >&2; exit 2 ;;
+  asan | tsan | fuzz) shift ;;
+  *) echo "usage: $0 asan|tsan|fuzz [ctest arguments]" >&2; exit 2 ;;
 esac
 SUPP="$ROOT/tests/sanitizers"
 BUILD="$ROOT/build-$KIND"
@@ -18,14 +21,18 @@ JOBS=${ECOFLIGHT_JOBS:-2}
 
 t0=$(date +%s)
 mkdir -p "$BUILD"
-(cd "$ROOT" && cmake --preset "$KIND" >"$BUILD/configure.log" 2>&1) || { cat "$BUILD/configure.log" >&2; exit 1; }
+if [ "$KIND" = fuzz ]; then
+  [ -f "$BUILD/build.ninja" ] || { echo "sanitize: $BUILD is not configured: run scripts/fuzz.sh first" >&2; exit 1; }
+else
+  (cd "$ROOT" && cmake --preset "$KIND" >"$BUILD/configure.log" 2>&1) || { cat "$BUILD/configure.log" >&2; exit 1; }
+fi
 # ECOFLIGHT_SANITIZE_TARGETS: build only these (and what they need), e.g. for a CI subset.
 ninja -C "$BUILD" -j "$JOBS" ${ECOFLIGHT_SANITIZE_TARGETS:-}
 echo "sanitize: $KIND build $(($(date +%s) - t0)) s" >&2
 
 # Options for every process the tests start (the services inherit the environment).
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$SUPP/ubsan.supp"
-if [ "$KIND" = asan ]; then
+if [ "$KIND" != tsan ]; then
   # detect_leaks: LeakSanitizer at exit; lsan.supp lists third-party leaks.
   export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:print_suppressions=0"
   export LSAN_OPTIONS="suppressions=$SUPP/lsan.supp:print_suppressions=0"

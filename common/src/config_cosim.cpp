@@ -48,7 +48,7 @@ void add_cosim(SchemaBuilder& b) {
            "Flight mode at start (idle: on the ground at the initial position, motors at rest)");
   b.number("plant.initial_x_m", EF_FIELD(cosim.plant.initial_x_m), Range{}, "m", "Initial position, earth x");
   b.number("plant.initial_y_m", EF_FIELD(cosim.plant.initial_y_m), Range{}, "m", "Initial position, earth y");
-  b.number("plant.initial_airspeed_mps", EF_FIELD(cosim.plant.initial_airspeed_mps), Range{0.0, 40.0}, "m/s", "Cruise: trimmed airspeed at start");
+  b.number("plant.initial_airspeed_mps", EF_FIELD(cosim.plant.initial_airspeed_mps), Range{0.0, kMaxAirspeed_mps}, "m/s", "Cruise: trimmed airspeed at start");
   b.number("plant.altitude_m", EF_FIELD(cosim.plant.altitude_m), non_negative, "m", "Cruise altitude z (eq. 31: 200 m)");
   b.number("plant.heading_rad", EF_FIELD(cosim.plant.heading_rad), Range{-3.2, 3.2}, "rad", "Cruise heading psi (0 = +x)");
   b.choice("plant.drag_model", EF_FIELD(cosim.plant.drag_model), {"body", "all_sections", "none"},

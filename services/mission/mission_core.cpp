@@ -769,16 +769,21 @@ void MissionCore::send_later(const Outstanding& o, bool busy, double wall_s, con
   pending_ = Pending{o.request, o.attempt + 1, busy, at};
 }
 
-MissionCore::Output MissionCore::on_optimizer_lost(const std::string& why, double wall_s) {
-  Output out;
-  if (!outstanding_ || done_) return out;
+MissionCore::Outstanding MissionCore::close_outstanding_as_timeout(const std::string& reason, double wall_s) {
   PlanRecord& rec = report_.plans[outstanding_->record];
   rec.status = PlanStatus::Timeout;
-  rec.reason = why;
+  rec.reason = reason;
   rec.wait_wall_s = wall_s - outstanding_->sent_wall_s;
   report_.plan_wait_wall_s += rec.wait_wall_s;
   const Outstanding o = *outstanding_;
   outstanding_.reset();
+  return o;
+}
+
+MissionCore::Output MissionCore::on_optimizer_lost(const std::string& why, double wall_s) {
+  Output out;
+  if (!outstanding_ || done_) return out;
+  const Outstanding o = close_outstanding_as_timeout(why, wall_s);
   send_later(o, false, wall_s, why, out);
   return out;
 }
@@ -818,15 +823,9 @@ MissionCore::Output MissionCore::on_wall_clock(double wall_s) {
 
 MissionCore::Output MissionCore::on_wall_clock_impl(double wall_s, const std::string& reason) {
   Output out;
-  PlanRecord& rec = report_.plans[outstanding_->record];
-  rec.status = PlanStatus::Timeout;
-  rec.reason = reason;
-  rec.wait_wall_s = wall_s - outstanding_->sent_wall_s;
-  report_.plan_wait_wall_s += rec.wait_wall_s;
-  const Outstanding o = *outstanding_;
-  outstanding_.reset();
+  const Outstanding o = close_outstanding_as_timeout(reason, wall_s);
   if (o.attempt < cfg_.mission.plan_retries) {
-    out.events.push_back("request " + std::to_string(o.request.request_id) + " failed after " + num(rec.wait_wall_s, 3) + " s (" + reason +
+    out.events.push_back("request " + std::to_string(o.request.request_id) + " failed after " + num(wall_s - o.sent_wall_s, 3) + " s (" + reason +
                          "); retrying");
     send(o.request, wall_s, out, o.attempt + 1);
     return out;

@@ -296,6 +296,8 @@ class MissionCore {
   void abort(const std::string& why, Output& out);
   void check_mode_kept(const PlantView& s, Output& out);
   Output on_wall_clock_impl(double wall_s, const std::string& reason);
+  /// Ends the outstanding request: its plan record says timed out with `reason`; returns it.
+  Outstanding close_outstanding_as_timeout(const std::string& reason, double wall_s);
   void send_later(const Outstanding& o, bool busy, double wall_s, const std::string& why, Output& out);
   void finish(Output& out);
   void update_phase_stats(const PlantView& s);

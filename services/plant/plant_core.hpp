@@ -101,9 +101,8 @@ class PlantCore {
   PlantCore(const Vehicle& vehicle, const CosimConfig& cfg);
   ~PlantCore();
 
-  /// Airspeed commands (and cruise mode requests) above this are refused: the schema's bound of
-  /// plant.initial_airspeed_mps. An absurd one (1e300 m/s) made CVODE fail (tests/fuzz).
-  static constexpr double kMaxAirspeedCommand_mps = 40.0;
+  /// Airspeed commands (and cruise mode requests) above this are refused (kMaxAirspeed_mps).
+  static constexpr double kMaxAirspeedCommand_mps = kMaxAirspeed_mps;
   void on_airspeed_command(double airspeed_mps, std::int64_t sim_time_ns);
   void on_mode_command(const ModeRequest& request);
   /// A mode command that applies at `step` (the mission's): queued, and applied by

@@ -51,6 +51,11 @@ struct WindConfig {
   long gust_seed = 1;
 };
 
+/// The largest airspeed the plant flies [m/s]: the bound of plant.initial_airspeed_mps in the schema
+/// and of the airspeed commands and cruise mode requests the plant accepts (an absurd one, 1e300 m/s,
+/// made CVODE fail: tests/fuzz).
+inline constexpr double kMaxAirspeed_mps = 40.0;
+
 /// `plant`: the 16-state quadrotor, its onboard flight controller and integrator.
 struct PlantConfig {
   std::string initial_mode = "cruise";      // hold | cruise | trajectory | motor | idle (on the ground)
