@@ -9,11 +9,12 @@
 
 namespace ecoflight {
 
-CruiseRegulatorCore::CruiseRegulatorCore(const CruiseRegulatorConfig& cfg, std::int64_t step_ns)
+CruiseRegulatorCore::CruiseRegulatorCore(const CruiseRegulatorConfig& cfg, std::int64_t step_ns, bool late_ticks)
     : cfg_(cfg),
       step_ns_(step_ns),
       every_(SimClock(step_ns).steps_per(1.0 / cfg.rate_hz, "cruise_regulator.rate_hz")),
-      trigger_ns_(s_to_ns(cfg.trigger_time_s)) {
+      trigger_ns_(s_to_ns(cfg.trigger_time_s)),
+      late_ticks_(late_ticks) {
   if (!(cfg.min_airspeed_mps < cfg.max_airspeed_mps))
     throw std::invalid_argument("cruise_regulator: min_airspeed_mps must be below max_airspeed_mps");
 }
@@ -28,7 +29,8 @@ void CruiseRegulatorCore::restore(const Snapshot& s) {
 }
 
 std::optional<CruiseRegulatorCore::Result> CruiseRegulatorCore::update(const RegulatorInput& in) {
-  if (!due(in.step)) return std::nullopt;
+  const bool late = late_tick(in.step);
+  if (!due(in.step) && !late) return std::nullopt;
   if (have_ && in.step == last_.step) return Result{last_, false};
   if (have_ && in.step < last_.step) return std::nullopt;
   const bool active = in.cruise && in.sim_time_ns >= trigger_ns_;
@@ -84,6 +86,7 @@ std::optional<CruiseRegulatorCore::Result> CruiseRegulatorCore::update(const Reg
   prev_time_ns_ = in.sim_time_ns;
   have_ = true;
   last_ = o;
+  if (late) ++late_answered_;
   return Result{o, true};
 }
 

@@ -8,6 +8,11 @@
 // the direction it would push (anti-windup). Before it is active in cruise it repeats the airspeed
 // it first saw, so the plant keeps flying its initial cruise speed; outside cruise it follows the
 // measured airspeed, so that a hand-over to cruise (after take-off) starts from the speed flown.
+//
+// Late ticks (real time only): when the state of a tick never arrives (lost, or overtaken by a
+// newer one on a lossy link), the first newer state of that tick's period is answered instead, at
+// its own step and time, so a lost sample costs one period's delay, not the tick. In lockstep
+// every tick state arrives and this is off: the plant waits for the tick's own step.
 #pragma once
 
 #include <cstdint>
@@ -37,18 +42,24 @@ class CruiseRegulatorCore {
  public:
   /// Throws std::invalid_argument when the regulator period is not a multiple of the step or the
   /// airspeed limits are inverted.
-  CruiseRegulatorCore(const CruiseRegulatorConfig& cfg, std::int64_t step_ns);
+  CruiseRegulatorCore(const CruiseRegulatorConfig& cfg, std::int64_t step_ns, bool late_ticks = false);
 
   std::uint64_t period_steps() const { return every_; }
   /// True when `step` is one the regulator answers (every period_steps()).
   bool due(std::uint64_t step) const { return step % every_ == 0; }
+  /// Late ticks on: true when `step` is not a tick but the tick of its period was never answered.
+  bool late_tick(std::uint64_t step) const {
+    return late_ticks_ && have_ && !due(step) && step - step % every_ > last_.step;
+  }
+  /// How many ticks were answered late (at a state after the tick's own), since construction.
+  std::uint64_t late_ticks_answered() const { return late_answered_; }
 
   struct Result {
     RegulatorOutput out;
     bool fresh;  // false: a repeat of an already answered step (cached output)
   };
-  /// nullopt for steps that are not due, older than the last answered one, or carry a non-finite
-  /// airspeed while active.
+  /// nullopt for steps that are not due (nor a late tick), older than the last answered one, or
+  /// carry a non-finite airspeed while active.
   std::optional<Result> update(const RegulatorInput& in);
   const RegulatorOutput& last() const { return last_; }
 
@@ -71,6 +82,8 @@ class CruiseRegulatorCore {
   std::int64_t step_ns_;
   std::uint64_t every_;
   std::int64_t trigger_ns_;
+  bool late_ticks_;
+  std::uint64_t late_answered_ = 0;
   bool have_ = false;
   bool was_active_ = false;
   double integral_ = 0.0;

@@ -16,12 +16,13 @@ namespace edds = ::ecoflight::dds;
 
 int run(edds::ServiceContext& ctx) {
   const auto& rc = ctx.config.cosim.cruise_regulator;
-  CruiseRegulatorCore core(rc, ctx.config.cosim.sim.step_ns);
+  const bool lockstep = ctx.config.cosim.sim.time_mode == "lockstep";
+  // Real time: a tick whose state never came is answered at the next state of its period.
+  CruiseRegulatorCore core(rc, ctx.config.cosim.sim.step_ns, !lockstep);
   const std::uint32_t vid = ctx.participant.settings().vehicle_id;
   auto writer = ctx.participant.writer<ecoflight::AirspeedCommandPubSubType>(edds::topic::kAirspeedCommand, edds::QosClass::Command);
   std::mutex mutex;
   bool announced = false;
-  const bool lockstep = ctx.config.cosim.sim.time_mode == "lockstep";
   const std::uint64_t self = ctx.participant.instance();
   std::optional<ecoflight::RegulatorResume> resume;  // the plant's snapshot for this instance
   bool waiting_said = false;  // the "waiting for the snapshot" line is logged once
@@ -110,8 +111,8 @@ int run(edds::ServiceContext& ctx) {
   edds::wait_until([&] { return plant.ended(); });
   std::lock_guard lock(mutex);
   if (plant.ended())
-    spdlog::info("plant {} at step {}; last command {:.4f} m/s at step {}", plant.state_name(), plant.final_step(),
-                 core.last().airspeed_cmd_mps, core.last().step);
+    spdlog::info("plant {} at step {}; last command {:.4f} m/s at step {}; {} tick(s) answered late (their own state never came)",
+                 plant.state_name(), plant.final_step(), core.last().airspeed_cmd_mps, core.last().step, core.late_ticks_answered());
   if (plant.exit_code() != exit_code::kOk) {  // said in the log and in the final heartbeat (a restarted plant reads it)
     spdlog::error("{}; stopping", plant.message());
     ctx.heartbeat.set(edds::Heartbeat::State::Error, plant.message(), plant.exit_code());

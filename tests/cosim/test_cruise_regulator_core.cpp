@@ -177,5 +177,49 @@ TEST(CruiseRegulatorCore, RestoredFromASnapshotMidRunItContinuesBitIdentically) 
   EXPECT_TRUE(differs);
 }
 
+TEST(CruiseRegulatorCore, RealTimeALostTickStateIsAnsweredAtTheNextStateOfItsPeriod) {
+  const Config c = default_config();  // every 5th step
+  CruiseRegulatorCore lockstep(c.cosim.cruise_regulator, kStep);
+  CruiseRegulatorCore realtime(c.cosim.cruise_regulator, kStep, /*late_ticks=*/true);
+  for (auto* r : {&lockstep, &realtime}) ASSERT_TRUE(r->update(at(0, 5.0, -10.0)));
+  // The state of step 5 is lost; 7 arrives first. Lockstep waits for 5 (nothing); real time answers at 7.
+  EXPECT_FALSE(lockstep.update(at(7, 5.0, -10.0)));
+  const auto late = realtime.update(at(7, 5.0, -10.0));
+  ASSERT_TRUE(late);
+  EXPECT_TRUE(late->fresh);
+  EXPECT_EQ(late->out.step, 7u);
+  EXPECT_EQ(late->out.sim_time_ns, 7 * kStep);
+  EXPECT_EQ(realtime.late_ticks_answered(), 1u);
+  // The rest of that period is answered already: 8 and 9 are not ticks, nor is 5 arriving late.
+  EXPECT_FALSE(realtime.update(at(8, 5.0, -10.0)));
+  EXPECT_FALSE(realtime.update(at(5, 5.0, -10.0)));
+  // The next tick is its own step again, and counts nothing late.
+  const auto next = realtime.update(at(10, 5.0, -10.0));
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->out.step, 10u);
+  EXPECT_EQ(realtime.late_ticks_answered(), 1u);
+  // Every state of 11..20 lost: 21 answers the tick of 20 (the period of 15 is gone for good: one
+  // command per period, never two for one state).
+  const auto after_hole = realtime.update(at(21, 5.0, -10.0));
+  ASSERT_TRUE(after_hole);
+  EXPECT_EQ(after_hole->out.step, 21u);
+  EXPECT_EQ(realtime.late_ticks_answered(), 2u);
+  // Off (the default), nothing but the ticks' own steps is answered.
+  EXPECT_EQ(lockstep.late_ticks_answered(), 0u);
+}
+
+TEST(CruiseRegulatorCore, LateTicksKeepTheIntegralOnSimTime) {
+  // The PID integrates over the sim time between answered states: a tick answered 2 steps late
+  // integrates 0.07 s, and the next one the remaining 0.03 s, as one 0.10 s period would.
+  Config c = default_config();
+  c.cosim.cruise_regulator.trigger_time_s = 0.0;
+  CruiseRegulatorCore on_time(c.cosim.cruise_regulator, kStep, true), late(c.cosim.cruise_regulator, kStep, true);
+  // A gradient small enough that no limit acts (the anti-windup would freeze the integral).
+  for (std::uint64_t k : {0u, 5u, 10u}) on_time.update(at(k, 8.0, -1e-3));
+  for (std::uint64_t k : {0u, 7u, 10u}) late.update(at(k, 8.0, -1e-3));
+  EXPECT_NEAR(late.snapshot().integral, on_time.snapshot().integral, 1e-15);
+  EXPECT_NEAR(late.snapshot().integral, -1e-4, 1e-15);
+}
+
 }  // namespace
 }  // namespace ecoflight

@@ -315,9 +315,9 @@ TEST_F(NetFaults, LossAndJitterLockstep) {
 TEST_F(NetFaults, LossAndJitterRealtime) {
   // Real time, 10 % loss and [0, 50] ms of delay on every hop, 10 s from 10 m/s with the regulator
   // on at 1 s: the run completes and the plant ends at the fault-free run's airspeed. Hover
-  // fall-backs are counted, not forbidden: the regulator answers only the tick states it
-  // receives, and under this jitter it loses most of them (overtaken), so a second without a
-  // command happens (3 faulted runs of 9); on a loaded machine a fault-free run had one too. The recorder's best-effort telemetry loses more than the
+  // fall-backs are counted, not forbidden (before late ticks, when the regulator answered only the
+  // tick states it received, 3 faulted runs of 9 had a second without a command; on a loaded
+  // machine a fault-free run had one too). The recorder's best-effort telemetry loses more than the
   // network does (late samples overtaken by newer ones are discarded too): measured and marked.
   const std::string config = scenario(10, 10, 1, false);
   FaultRun clean(domain_, prefix("clean"), dir_ / "clean", config, {});
@@ -391,6 +391,23 @@ TEST_F(NetFaults, LossAndJitterRealtime) {
   if (hovers(faulted) == 0) {
     EXPECT_NEAR((m_faulted + before_first) / e_faulted, 1.0, 0.02);
   }
+  // The regulator answers a tick whose own state never came at the next state of its period
+  // (late ticks), so commands keep coming once it has started: 138-199 commands in 5 runs, 96-99 %
+  // of the ticks after its first command (before late ticks: 54-80 of 201 in all). When it starts
+  // is another matter: a regulator that misses the first states waits for the plant's resume
+  // snapshot, which comes once the plant has heard its heartbeat (0.1-2.9 s under these faults),
+  // so some runs still fall back to hover at the start; counted, not asserted.
+  {
+    const auto commands = rows(faulted.csv("airspeed_command.csv"));
+    ASSERT_FALSE(commands.empty());
+    const std::uint64_t first = std::stoull(field(faulted.csv("airspeed_command.csv"), "step", commands.size() - 1));
+    const double ticks = static_cast<double>(1000 - first) / 5.0 + 1.0;
+    std::cout << "faulted run: " << commands.size() << " airspeed commands from step " << first << " on (" << fix(100.0 * static_cast<double>(commands.size()) / ticks, 1)
+              << " % of its ticks)" << std::endl;
+    EXPECT_GE(static_cast<double>(commands.size()), 0.75 * ticks) << "airspeed commands recorded under faults after the first (step " << first << ")";
+  }
+  EXPECT_EQ(lines_with(faulted.log("cruise_regulator"), "tick(s) answered late").size(), 1u) << tail(faulted.log("cruise_regulator"));
+  EXPECT_EQ(lines_with(faulted.log("cruise_regulator"), " 0 tick(s) answered late").size(), 0u) << "no tick was late: the faults did not reach the regulator";
   // The regulated airspeed ends near the fault-free run's (measured: 0.002-0.06 m/s apart; the
   // larger when a hover fall-back came late in the run).
   EXPECT_NEAR(v_faulted, v_clean, 0.25);
