@@ -4,7 +4,10 @@
 # removes every pod, volume and network it made (docs/deployment.md, "Kubernetes").
 #
 #  1. kube_play_compat.py rewrites the manifests for podman 4.3 (each Job -> its Pod; the discovery
-#     server's Deployment -> a Pod named after its Service, so the Service's name resolves);
+#     server's Deployment -> a Pod named after its Service, so the Service's name resolves; each
+#     pod its own copy of every ConfigMap volume, which podman rewrites in place for every pod that
+#     mounts it; Secrets -> ConfigMaps). A manifest without the Discovery Server (the secured one
+#     of secure_manifest.py) is played without it;
 #  2. `podman kube play --replace --network NET` on a bridge network with DNS (aardvark-dns). Pods
 #     start in file order; the plant's init container (ecoflight-status --wait ...) holds its pod
 #     until the other services' heartbeats say they are up, so kube play returns once it flies;
@@ -69,6 +72,23 @@ declare -A COMPONENT=([plant]=plant [energy_monitor]=energy-monitor [cruise_regu
 declare -A INDEX=([plant]=1 [energy_monitor]=2 [cruise_regulator]=3 [mission]=4 [trajectory_optimizer]=5 [discovery]=6)
 ONE_SHOT=(plant energy_monitor cruise_regulator mission)
 LONG=(trajectory_optimizer discovery)
+# A long-running service that the manifest does not have is not waited for: the secured manifest
+# (secure_manifest.py) has no Discovery Server. Every one-shot service must be there.
+in_play=" $(/usr/bin/python3 - "$PLAY" <<'EOF'
+import sys, yaml
+print(" ".join(sorted({d["metadata"].get("labels", {}).get("app.kubernetes.io/component", "")
+                       for d in yaml.safe_load_all(open(sys.argv[1])) if d and d.get("kind") in ("Pod", "Deployment")})))
+EOF
+) "
+for svc in "${ONE_SHOT[@]}"; do
+  [[ "$in_play" == *" ${COMPONENT[$svc]} "* ]] || { clog "the manifest has no $svc (component ${COMPONENT[$svc]})"; exit 2; }
+done
+kept=()
+for svc in "${LONG[@]}"; do
+  if [[ "$in_play" == *" ${COMPONENT[$svc]} "* ]]; then kept+=("$svc")
+  else clog "no $svc in the manifest: not waited for"; unset "COMPONENT[$svc]"; fi
+done
+LONG=("${kept[@]}")
 declare -A CTR=()
 find_containers() {
   local svc

@@ -15,6 +15,16 @@ podman 4.3.1 mounts a Secret volume's files base64-encoded, as the manifest's `d
 ignores `stringData`), so on this one machine each Secret becomes a ConfigMap of the same name with
 the decoded text (the DDS-Security credentials of secure_manifest.py are PEM and S/MIME) and each
 secret volume a configMap volume of it (same items and mode). A real cluster gets the Secrets.
+(podman 4.3.1 ignores defaultMode: the files are 0644 in the container, not 0400.)
+
+podman writes a ConfigMap volume's files in place (create with truncation, then write) each time
+it plays a pod that mounts it, so when several pods mount one ConfigMap, playing a later pod
+rewrites the files under the already running containers of the earlier ones, which can read an
+empty or partial file (an empty mission.yaml: "the top level must be a mapping"). So every pod
+(or Deployment) gets its own copy of each ConfigMap that several of them mount as a volume, named
+CONFIGMAP.POD (its own podman volume, written once, before its containers start); envFrom still
+reads the original. A real cluster updates ConfigMap volumes atomically and gets the manifests as
+they are.
 
 Options:
   --set CONFIGMAP.KEY=VALUE   replace one ConfigMap entry (e.g. ecoflight-env.ECOFLIGHT_DOMAIN_ID=7)
@@ -25,6 +35,7 @@ Reads FILE (or stdin), writes the result to stdout, documents in their order.
 import argparse
 import base64
 import sys
+from copy import deepcopy
 
 import yaml
 
@@ -75,17 +86,58 @@ def secret_to_configmap(secret):
 
 
 def secret_volumes_to_configmaps(doc):
-    spec = doc.get("spec", {})
-    pod_spec = spec if doc["kind"] == "Pod" else spec.get("template", {}).get("spec", {})
-    for v in pod_spec.get("volumes", []):
+    for v in pod_spec_of(doc).get("volumes", []):
         if "secret" in v:
             src = v.pop("secret")
             v["configMap"] = {"name": src["secretName"], **{k: src[k] for k in ("items", "defaultMode", "optional") if k in src}}
 
 
-def set_image(doc, image):
+def pod_spec_of(doc):
     spec = doc.get("spec", {})
-    pod_spec = spec if doc["kind"] == "Pod" else spec.get("template", {}).get("spec", {})
+    return spec if doc["kind"] == "Pod" else spec.get("template", {}).get("spec", {})
+
+
+def private_configmap_volumes(docs):
+    """Each Pod/Deployment mounts its own copy (CONFIGMAP.POD) of every ConfigMap volume that more than
+    one of them mounts. The copies take their original's place in the document order; the original
+    stays if envFrom/env reads it."""
+    configmaps = {d["metadata"]["name"]: d for d in docs if d.get("kind") == "ConfigMap"}
+    workloads = [d for d in docs if d.get("kind") in ("Pod", "Deployment")]
+    mounted_by = {}  # ConfigMap name -> how many workloads mount it
+    for d in workloads:
+        for name in {v["configMap"].get("name") for v in pod_spec_of(d).get("volumes", []) if "configMap" in v}:
+            mounted_by[name] = mounted_by.get(name, 0) + 1
+    copies = {}  # original name -> [copy documents]
+    for d in workloads:
+        for v in pod_spec_of(d).get("volumes", []):
+            cm = v.get("configMap")
+            if not cm or cm.get("name") not in configmaps or mounted_by[cm["name"]] < 2:
+                continue  # absent and optional (podman skips it), or one pod's own: as it is
+            original = configmaps[cm["name"]]
+            name = f"{cm['name']}.{d['metadata']['name']}"
+            copy = deepcopy(original)  # no shared nodes: safe_dump would write them as YAML aliases
+            copy["metadata"]["name"] = name
+            copies.setdefault(cm["name"], []).append(copy)
+            cm["name"] = name
+    env_refs = set()  # ConfigMaps read by envFrom or env valueFrom: kept as they are
+    for d in docs:
+        if d.get("kind") in ("Pod", "Deployment"):
+            spec = pod_spec_of(d)
+            for c in spec.get("initContainers", []) + spec.get("containers", []):
+                env_refs |= {e["configMapRef"]["name"] for e in c.get("envFrom", []) if "configMapRef" in e}
+                env_refs |= {e["valueFrom"]["configMapKeyRef"]["name"] for e in c.get("env", [])
+                             if "configMapKeyRef" in e.get("valueFrom", {})}
+    out = []
+    for d in docs:
+        name = d["metadata"]["name"] if d.get("kind") == "ConfigMap" else None
+        if name not in copies or name in env_refs:
+            out.append(d)  # the original, unless only copies of it are mounted now
+        out += copies.get(name, [])
+    return out
+
+
+def set_image(doc, image):
+    pod_spec = pod_spec_of(doc)
     for key in ("initContainers", "containers"):
         for c in pod_spec.get(key, []):
             c["image"] = image
@@ -134,6 +186,7 @@ def main():
         out.append(d)
     if overrides:
         sys.exit(f"kube_play_compat: no ConfigMap named {', '.join(overrides)}")
+    out = private_configmap_volumes(out)
     yaml.safe_dump_all(out, sys.stdout, sort_keys=False, default_flow_style=False, width=120)
 
 

@@ -46,6 +46,31 @@ for want in Pod/ecoflight-discovery Deployment/ecoflight-trajectory-optimizer Po
   [[ " $kinds " == *" $want "* ]] || { echo "error: kube_play_compat.py output lacks $want"; fail=1; }
 done
 [[ " $kinds " == *" Job/"* ]] && { echo "error: a Job is left for podman 4.3"; fail=1; }
+# podman rewrites a ConfigMap volume in place for every pod that mounts it (under the running
+# containers of the pods before): in what kube play gets, no two workloads mount the same one, and
+# each copy holds its original's data.
+$PY "$K8S/kube_play_compat.py" "$K8S/ecoflight.yaml" | $PY -c '
+import sys, yaml
+docs = [d for d in yaml.safe_load_all(sys.stdin) if d]
+orig = {d["metadata"]["name"]: d for d in yaml.safe_load_all(open(sys.argv[1])) if d and d["kind"] == "ConfigMap"}
+cms = {d["metadata"]["name"]: d for d in docs if d["kind"] == "ConfigMap"}
+users, bad = {}, 0
+for d in docs:
+    if d["kind"] not in ("Pod", "Deployment"):
+        continue
+    spec = d["spec"] if d["kind"] == "Pod" else d["spec"]["template"]["spec"]
+    for v in spec.get("volumes", []):
+        if "configMap" in v:
+            users.setdefault(v["configMap"]["name"], []).append(d["metadata"]["name"])
+for name, pods in sorted(users.items()):
+    source = orig.get(name.split(".")[0])
+    if len(pods) > 1:
+        print(f"error: ConfigMap volume {name} is mounted by {len(pods)} pods: {pods}"); bad = 1
+    elif name not in cms or source is None or cms[name]["data"] != source["data"]:
+        print(f"error: ConfigMap volume {name} is not a copy of a ConfigMap of the manifest"); bad = 1
+if not bad:
+    print(f"kube play ConfigMap volumes: {len(users)}, one pod each")
+sys.exit(bad)' "$K8S/ecoflight.yaml" || fail=1
 
 [ $fail -eq 0 ] && echo "deploy.k8s_manifests: ok"
 exit $fail

@@ -3,7 +3,9 @@
 # deploy/security/make-pki.sh: it passes deploy/k8s/validate_manifests.py; every workload pod mounts
 # the Secrets of exactly the identities its containers run as (its service's, and "status" for the
 # readiness probes / the plant's init container), mode 0400; no Discovery Server is left; the
-# Secrets hold the credential files byte for byte. Exit 77 (SKIP) without python3-kubernetes.
+# Secrets hold the credential files byte for byte. What kube_play_compat.py makes of it for podman
+# kube play: no Secret left; every pod mounts, at the same paths, ConfigMap copies of its identities
+# of its own (no other pod mounts them) holding the files' text. Exit 77 (SKIP) without python3-kubernetes.
 # usage: k8s_secure_manifest.sh SOURCE_DIR WORK_DIR
 set -uo pipefail
 SRC=$1
@@ -16,7 +18,8 @@ mkdir -p "$WORK"
 "$SRC/deploy/k8s/secure_manifest.py" "$WORK/pki" > "$WORK/secure.yaml" || { echo "FAIL: secure_manifest.py"; exit 1; }
 fail=0
 $PY "$SRC/deploy/k8s/validate_manifests.py" "$WORK/secure.yaml" || fail=1
-$PY - "$WORK/secure.yaml" "$WORK/pki" <<'PYEOF' || fail=1
+/usr/bin/python3 "$SRC/deploy/k8s/kube_play_compat.py" "$WORK/secure.yaml" > "$WORK/play.yaml" || { echo "FAIL: kube_play_compat.py"; exit 1; }
+$PY - "$WORK/secure.yaml" "$WORK/pki" "$WORK/play.yaml" <<'PYEOF' || fail=1
 import base64, os, sys, yaml
 docs = [d for d in yaml.safe_load_all(open(sys.argv[1])) if d]
 pki = sys.argv[2]
@@ -53,9 +56,43 @@ for ident in set().union(*want.values()):
             errors.append(f"Secret of {ident}: {leaf} is not the file's content")
     if len(s["data"]) != 6:
         errors.append(f"Secret of {ident}: {len(s['data'])} files, expected 6")
+
+def workloads(path):
+    out = {}
+    for d in yaml.safe_load_all(open(path)):
+        if d and d["kind"] in ("Pod", "Deployment", "Job"):
+            out[d["metadata"]["name"]] = d["spec"] if d["kind"] == "Pod" else d["spec"]["template"]["spec"]
+    return out
+def mounts(spec):  # mount path -> volume name, every container
+    return {m["mountPath"]: m["name"] for c in spec.get("initContainers", []) + spec["containers"] for m in c.get("volumeMounts", [])}
+# What kube play gets (kube_play_compat.py): ConfigMap copies of the Secrets, one pod each.
+secure, play = workloads(sys.argv[1]), workloads(sys.argv[3])
+played = [d for d in yaml.safe_load_all(open(sys.argv[3])) if d]
+cms = {d["metadata"]["name"]: d for d in played if d["kind"] == "ConfigMap"}
+errors += [f"Secret {d['metadata']['name']} left for kube play" for d in played if d["kind"] == "Secret"]
+owner = {}
+for name, spec in secure.items():
+    pspec = play.get(name)
+    if pspec is None:
+        errors.append(f"{name}: not in kube play's file"); continue
+    if mounts(spec) != mounts(pspec):
+        errors.append(f"{name}: mounts changed"); continue
+    vols = {v["name"]: v for v in pspec["volumes"]}
+    for v in spec["volumes"]:
+        if "secret" not in v:
+            continue
+        cm = vols[v["name"]].get("configMap", {}).get("name")
+        ident = v["secret"]["secretName"].removeprefix("ecoflight-security-").replace("-", "_")
+        if cm in owner:
+            errors.append(f"{name}: {cm} is mounted by {owner[cm]} too")
+        owner[cm] = name
+        data = cms.get(cm, {}).get("data", {})
+        for leaf in os.listdir(os.path.join(pki, ident)):
+            if data.get(leaf) != open(os.path.join(pki, ident, leaf), newline="").read():  # S/MIME: CRLF
+                errors.append(f"{name}: {leaf} of {ident} is not in {cm} as the file's text")
 for e in errors:
     print("FAIL: " + e)
-print(f"secured manifest: {len(secrets)} Secrets, {len(errors)} problems")
+print(f"secured manifest: {len(secrets)} Secrets; for kube play {len(owner)} credential volumes, one pod each; {len(errors)} problems")
 sys.exit(1 if errors else 0)
 PYEOF
 [ $fail -eq 0 ] && rm -rf "$WORK"
