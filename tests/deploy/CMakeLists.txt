@@ -26,3 +26,20 @@ add_test(NAME deploy.container_kube_play
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_kube_play.sh ${ECOFLIGHT_SERVICES_BUILD_DIR} ${ECOFLIGHT_DEPLOY_WORK_DIR})
 set_tests_properties(deploy.container_kube_play PROPERTIES
                      TIMEOUT 1500 LABELS "container;deploy;multiprocess" SKIP_RETURN_CODE 77 RESOURCE_LOCK cosim_cpu)
+
+# The same flight with DDS-Security (issue 9, docs/security.md "Kubernetes"): the manifest is
+# deploy/k8s/secure_manifest.py's rendering with fresh credentials (make-pki.sh), one identity per
+# pod from ConfigMap copies of its Secrets, multicast discovery (no Discovery Server); every
+# service's log must say it ran secured as itself. Same image, conditions and skip as above.
+add_test(NAME deploy.container_kube_play_secure
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_kube_play.sh ${ECOFLIGHT_SERVICES_BUILD_DIR} ${ECOFLIGHT_DEPLOY_WORK_DIR}/secure --secure)
+set_tests_properties(deploy.container_kube_play_secure PROPERTIES
+                     TIMEOUT 1500 LABELS "container;deploy;multiprocess;security" SKIP_RETURN_CODE 77 RESOURCE_LOCK cosim_cpu)
+
+# The mission with one container per service (deploy/containers/run-mission.sh --secure DIR
+# --discovery multicast): each container mounts only its own identity; the same checks.
+add_test(NAME deploy.container_run_mission_secure
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_kube_play.sh ${ECOFLIGHT_SERVICES_BUILD_DIR} ${ECOFLIGHT_DEPLOY_WORK_DIR}/run-mission-secure
+                 --run-mission-secure)
+set_tests_properties(deploy.container_run_mission_secure PROPERTIES
+                     TIMEOUT 1500 LABELS "container;deploy;multiprocess;security" SKIP_RETURN_CODE 77 RESOURCE_LOCK cosim_cpu)
