@@ -16,7 +16,10 @@ void add_cosim(SchemaBuilder& b) {
   b.number("sim.startup_timeout_s", EF_FIELD(cosim.sim.startup_timeout_s), positive, "s", "Lockstep: wall time to wait for step 0's inputs (includes discovery)");
   b.integer("sim.startup_min_plant_readers", EF_FIELD(cosim.sim.startup_min_plant_readers), 0, 1000, "-",
             "Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state");
-  b.number("sim.lockstep_resend_s", EF_FIELD(cosim.sim.lockstep_resend_s), positive, "s", "Lockstep: re-publish the current plant state this often while waiting");
+  b.number("sim.lockstep_resend_s", EF_FIELD(cosim.sim.lockstep_resend_s), positive, "s",
+           "Lockstep: re-publish the current plant state this long after it while waiting (a lost best-effort sample costs this)");
+  b.number("sim.lockstep_resend_max_s", EF_FIELD(cosim.sim.lockstep_resend_max_s), positive, "s",
+           "Lockstep: each further re-send of a step waits twice as long as the last, up to this (a long wait, e.g. for a plan, does not flood)");
   b.text("sim.end_with", EF_FIELD(cosim.sim.end_with),
          "Comma-separated services whose end ends the plant's run in either time mode (FINISHED: normally; ERROR/STOPPED: exit 13), e.g. mission");
   b.boolean("sim.plant_state_reliable", EF_FIELD(cosim.sim.plant_state_reliable),
@@ -41,6 +44,13 @@ void add_cosim(SchemaBuilder& b) {
   b.text("dds.topic_prefix", EF_FIELD(cosim.dds.topic_prefix), "Prefix of every topic name (env ECOFLIGHT_TOPIC_PREFIX overrides)");
   b.integer("dds.max_vehicles", EF_FIELD(cosim.dds.max_vehicles), 1, 10'000, "-", "Instance resource limit of every keyed topic (vehicles per domain)");
   b.number("dds.heartbeat_period_s", EF_FIELD(cosim.dds.heartbeat_period_s), positive, "s", "Service status heartbeat period (wall clock)");
+  b.number("dds.reliable_heartbeat_period_s", EF_FIELD(cosim.dds.reliable_heartbeat_period_s), positive, "s",
+           "Reliable writers (commands, plans, statuses): RTPS HEARTBEAT period while a sample is unacknowledged; a reader "
+           "asks for a lost sample only after the next one, so this bounds the repair of a loss");
+  b.number("dds.nack_response_delay_s", EF_FIELD(cosim.dds.nack_response_delay_s), non_negative, "s",
+           "Reliable writers: delay before re-sending what an ACKNACK asks for (Fast DDS default 0.005)");
+  b.number("dds.heartbeat_response_delay_s", EF_FIELD(cosim.dds.heartbeat_response_delay_s), non_negative, "s",
+           "Reliable readers: delay before answering a HEARTBEAT with an ACKNACK (Fast DDS default 0.005)");
   b.choice("dds.log_level", EF_FIELD(cosim.dds.log_level), {"trace", "debug", "info", "warn", "error", "off"},
            "Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)");
   // plant

@@ -41,7 +41,8 @@ void Master::heartbeat(const std::string& name, PeerState state, const std::stri
 void Master::begin(std::uint64_t k, Clock::time_point now) {
   k_ = k;
   wait_start_ = now;
-  next_resend_ = now + seconds(t_.resend_s);
+  resend_interval_s_ = t_.resend_s;
+  next_resend_ = now + seconds(resend_interval_s_);
 }
 
 bool Master::busy(const std::string& name, Clock::time_point now) const {
@@ -141,8 +142,9 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
     deadline = rejoin_deadline;
   }
   if (now >= next_resend_) {
-    next_resend_ += seconds(t_.resend_s);
-    if (next_resend_ <= now) next_resend_ = now + seconds(t_.resend_s);  // after a long sleep, do not burst
+    resend_interval_s_ = std::max(resend_interval_s_, std::min(2.0 * resend_interval_s_, t_.resend_max_s));
+    next_resend_ += seconds(resend_interval_s_);
+    if (next_resend_ <= now) next_resend_ = now + seconds(resend_interval_s_);  // after a long sleep, do not burst
     d.kind = Decision::Resend;
     return d;
   }
@@ -150,6 +152,19 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
   // Wake for the next re-send or the deadline.
   d.wake = std::min(next_resend_, deadline);
   return d;
+}
+
+std::string Stats::waited_for_text() const {
+  std::vector<std::pair<std::string, Waited>> v(waited_for.begin(), waited_for.end());
+  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.second.wall_s > b.second.wall_s; });
+  std::string out;
+  for (const auto& [name, w] : v) {
+    std::ostringstream o;
+    o.precision(3);
+    o << std::fixed << name << " " << w.steps << " steps " << w.wall_s << " s";
+    out += (out.empty() ? "" : ", ") + o.str();
+  }
+  return out.empty() ? "none" : out;
 }
 
 // ------------------------------------------------------------------------------------- PeerWatch
@@ -295,6 +310,7 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
   };
   for (;;) {
     bool waiting = false, silent_said = false;
+    std::vector<std::string> last_missing;  // what the last poll that did not advance still missed
     {
       std::unique_lock lock(mutex_);
       if (lockstep_) {
@@ -307,6 +323,7 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
           if (hooks_.extra_missing) extras = hooks_.extra_missing(k);
           const auto d = master_.poll(Clock::now(), extras);
           if (d.kind == Master::Decision::Advance) break;
+          last_missing = d.missing;
           if (d.kind == Master::Decision::Timeout) return finish(Result::Timeout, d.message);
           if (d.kind == Master::Decision::Ended)
             return finish(d.normal ? Result::Finished : Result::ParticipantFailed, d.message);
@@ -340,6 +357,12 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
     const auto now = Clock::now();
     if (k > first_step && stats_.step_us.size() < 10'000'000)  // bounded for endless real-time runs
       stats_.step_us.push_back(std::chrono::duration<double, std::micro>(now - step_start).count());
+    for (const auto& m : last_missing) {
+      // "trajectory reply to request 7": one entry for all requests.
+      auto& w = stats_.waited_for[m.rfind("trajectory reply", 0) == 0 ? std::string("trajectory reply") : m];
+      ++w.steps;
+      w.wall_s += std::chrono::duration<double>(now - step_start).count();
+    }
     step_start = now;
     if (final_step && k >= final_step) return finish(Result::Finished, "");
     hooks_.step(k);

@@ -57,7 +57,8 @@ sim:
   lockstep_timeout_s: 5  # [s] Lockstep: wall time to wait for one step's inputs before failing
   startup_timeout_s: 20  # [s] Lockstep: wall time to wait for step 0's inputs (includes discovery)
   startup_min_plant_readers: 0  # [-] Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state
-  lockstep_resend_s: 0.05  # [s] Lockstep: re-publish the current plant state this often while waiting
+  lockstep_resend_s: 0.05  # [s] Lockstep: re-publish the current plant state this long after it while waiting (a lost best-effort sample costs this)
+  lockstep_resend_max_s: 0.05  # [s] Lockstep: each further re-send of a step waits twice as long as the last, up to this (a long wait, e.g. for a plan, does not flood)
   end_with: ""  # [-] Comma-separated services whose end ends the plant's run in either time mode (FINISHED: normally; ERROR/STOPPED: exit 13), e.g. mission
   plant_state_reliable: false  # [-] PlantState is sent reliably, so the energy monitor gets every step without the plant waiting for it each time: lockstep then waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results are bit-identical
   busy_timeout_s: 300  # [s] Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long
@@ -72,6 +73,9 @@ dds:
   topic_prefix: ""  # [-] Prefix of every topic name (env ECOFLIGHT_TOPIC_PREFIX overrides)
   max_vehicles: 32  # [-] Instance resource limit of every keyed topic (vehicles per domain)
   heartbeat_period_s: 1  # [s] Service status heartbeat period (wall clock)
+  reliable_heartbeat_period_s: 0.1  # [s] Reliable writers (commands, plans, statuses): RTPS HEARTBEAT period while a sample is unacknowledged; a reader asks for a lost sample only after the next one, so this bounds the repair of a loss
+  nack_response_delay_s: 0.005  # [s] Reliable writers: delay before re-sending what an ACKNACK asks for (Fast DDS default 0.005)
+  heartbeat_response_delay_s: 0.005  # [s] Reliable readers: delay before answering a HEARTBEAT with an ACKNACK (Fast DDS default 0.005)
   log_level: info  # [-] Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)
 plant:
   initial_mode: cruise  # [-] Flight mode at start (idle: on the ground at the initial position, motors at rest)

@@ -208,7 +208,7 @@ int run(edds::ServiceContext& ctx) {
 
   Inbox in;
   lockstep::Timing timing{sim.lockstep_timeout_s, sim.startup_timeout_s, sim.lockstep_resend_s, sim.busy_timeout_s,
-                          sim.liveliness_timeout_s, sim.lockstep_rejoin_timeout_s};
+                          sim.liveliness_timeout_s, sim.lockstep_rejoin_timeout_s, sim.lockstep_resend_max_s};
   lockstep::StepLoop::Hooks hooks;
   hooks.publish = publish;
   hooks.apply_inputs = [&] {
@@ -389,6 +389,8 @@ int run(edds::ServiceContext& ctx) {
                st.p99_us(), st.max_us(), st.resends,
                lockstep ? std::string() : fmt::format("; {} real-time re-anchorings ({:.3f} s behind in all)", loop.pacer().reanchors(),
                                                       loop.pacer().lag_lost_s()));
+  // Where the waiting went: a step that waited counts for what it still missed last.
+  if (lockstep) spdlog::info("lockstep waits, by what a step waited for last: {}", st.waited_for_text());
   ctx.heartbeat.progress(s.step, s.sim_time_ns);
   return exit_code::kOk;
 }

@@ -130,5 +130,29 @@ TEST(DdsQos, ClassesFollowTheTopicMap) {
   EXPECT_EQ(l.resource_limits().max_instances, 32 * 16);  // well above Fast DDS' default of 10
 }
 
+TEST(DdsQos, ReliableRepairTimesComeFromTheDdsKeys) {
+  namespace f = eprosima::fastdds::dds;
+  DdsConfig d;
+  const auto defaults = dds::resolve_settings(d).reliable;
+  EXPECT_EQ(defaults.heartbeat_period_s, d.reliable_heartbeat_period_s);
+  EXPECT_EQ(defaults.nack_response_delay_s, d.nack_response_delay_s);
+  EXPECT_EQ(defaults.heartbeat_response_delay_s, d.heartbeat_response_delay_s);
+  EXPECT_EQ(dds::ReliableTimes{}.heartbeat_period_s, d.reliable_heartbeat_period_s);  // one default, two structs
+  d.reliable_heartbeat_period_s = 0.02;
+  d.nack_response_delay_s = 0.0;
+  d.heartbeat_response_delay_s = 0.001;
+  const auto times = dds::resolve_settings(d).reliable;
+  const auto c = dds::writer_qos(f::DataWriterQos(), dds::QosClass::Command, 32, 1, times);
+  EXPECT_EQ(c.reliable_writer_qos().times.heartbeatPeriod, eprosima::fastrtps::Duration_t(0, 20'000'000));
+  EXPECT_EQ(c.reliable_writer_qos().times.nackResponseDelay, eprosima::fastrtps::Duration_t(0, 0));
+  const auto l = dds::writer_qos(f::DataWriterQos(), dds::QosClass::Latched, 32, 1, times);
+  EXPECT_EQ(l.reliable_writer_qos().times.heartbeatPeriod, eprosima::fastrtps::Duration_t(0, 20'000'000));
+  const auto r = dds::reader_qos(f::DataReaderQos(), dds::QosClass::Command, 32, 1, 0, times);
+  EXPECT_EQ(r.reliable_reader_qos().times.heartbeatResponseDelay, eprosima::fastrtps::Duration_t(0, 1'000'000));
+  // Best effort has no repair: its QoS keeps the base's times.
+  const auto t = dds::writer_qos(f::DataWriterQos(), dds::QosClass::Telemetry, 32, 1, times);
+  EXPECT_EQ(t.reliable_writer_qos().times.heartbeatPeriod, f::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod);
+}
+
 }  // namespace
 }  // namespace ecoflight

@@ -23,6 +23,30 @@ Timing fast_timing() {
   return t;
 }
 
+TEST(LockstepMaster, ResendIntervalDoublesUpToItsMaximumAndStartsAgainAtTheNextStep) {
+  Timing t = fast_timing();
+  t.resend_s = 0.005;
+  t.resend_max_s = 0.02;
+  Master m(t);
+  m.gate().add("monitor", 1);
+  const auto t0 = Clock::now();
+  m.begin(0, t0);
+  EXPECT_EQ(m.poll(t0 + 4ms).kind, Master::Decision::Wait);
+  EXPECT_EQ(m.poll(t0 + 5ms).kind, Master::Decision::Resend);   // 5 ms
+  EXPECT_EQ(m.poll(t0 + 14ms).kind, Master::Decision::Wait);
+  EXPECT_EQ(m.poll(t0 + 15ms).kind, Master::Decision::Resend);  // +10
+  EXPECT_EQ(m.poll(t0 + 34ms).kind, Master::Decision::Wait);
+  EXPECT_EQ(m.poll(t0 + 35ms).kind, Master::Decision::Resend);  // +20, the maximum
+  EXPECT_EQ(m.poll(t0 + 54ms).kind, Master::Decision::Wait);
+  EXPECT_EQ(m.poll(t0 + 55ms).kind, Master::Decision::Resend);  // +20
+  m.report("monitor", 0);
+  EXPECT_EQ(m.poll(t0 + 56ms).kind, Master::Decision::Advance);
+  // The next step starts at resend_s again.
+  m.begin(1, t0 + 60ms);
+  EXPECT_EQ(m.poll(t0 + 64ms).kind, Master::Decision::Wait);
+  EXPECT_EQ(m.poll(t0 + 65ms).kind, Master::Decision::Resend);
+}
+
 TEST(LockstepMaster, AdvancesWhenEveryDueParticipantAnsweredAndTheExtrasHold) {
   Master m(fast_timing());
   m.gate().add("monitor", 1);

@@ -16,7 +16,8 @@ struct SimConfig {
   std::string lockstep_wait_for = "energy_monitor,cruise_regulator";  // comma-separated participants
   double lockstep_timeout_s = 5.0;          // max wall time waiting for one step's inputs
   double startup_timeout_s = 20.0;          // the same for step 0 (includes DDS discovery)
-  double lockstep_resend_s = 0.05;          // re-publish the step's state while waiting (best effort)
+  double lockstep_resend_s = 0.05;          // re-publish the step's state this long after it (best effort) ...
+  double lockstep_resend_max_s = 0.05;      // ... and again, each interval twice the last, up to this
   int startup_min_plant_readers = 0;        // lockstep: step 0 also waits for this many PlantState readers
   std::string end_with = "";                // services whose end ends the run (both time modes), e.g. "mission"
   bool plant_state_reliable = false;        // PlantState reliable; lockstep waits for the monitor only at the regulator's ticks
@@ -36,6 +37,11 @@ struct DdsConfig {
   int max_vehicles = 32;                    // instance resource limit per keyed topic
   double heartbeat_period_s = 1.0;          // ServiceStatus period (wall clock)
   std::string log_level = "info";           // spdlog level; env ECOFLIGHT_LOG_LEVEL overrides
+  // Reliable topics' RTPS repair timing (docs/reliability.md, "Network faults"): a reader asks
+  // for a lost sample only after the writer's next HEARTBEAT.
+  double reliable_heartbeat_period_s = 0.1;    // reliable writers' HEARTBEAT period (while samples are unacknowledged)
+  double nack_response_delay_s = 0.005;        // reliable writers: delay before answering an ACKNACK (Fast DDS default)
+  double heartbeat_response_delay_s = 0.005;   // reliable readers: delay before answering a HEARTBEAT (Fast DDS default)
 };
 
 /// `plant.wind`: steady wind plus a seeded, reproducible train of discrete 1-cosine gusts.

@@ -3,7 +3,8 @@
 // The plant is the master. For every step k it publishes its state, then waits until every
 // participant due at k (LockstepGate) has answered k and every extra condition holds (a named
 // trajectory reply, enough plant-state readers at step 0), applies the inputs and advances.
-// While it waits it re-publishes the state every `resend_s` (telemetry is best effort). A
+// While it waits it re-publishes the state after `resend_s`, the interval doubling up to
+// `resend_max_s` with each re-send of the step (telemetry is best effort). A
 // participant that keeps its heartbeat but does not answer is an error after `step_timeout_s`
 // (step 0: `startup_timeout_s`, which includes discovery), never a hang; one whose heartbeat says it
 // is working on the step (SERVICE_WAITING: the mission while a plan is computed) may take
@@ -90,6 +91,8 @@ struct Timing {
   double busy_timeout_s = 300.0;      // a participant whose heartbeat says it is working
   double liveliness_timeout_s = 5.0;  // a heartbeat older than this does not count as working
   double rejoin_timeout_s = 60.0;     // a silent participant (stale heartbeat): wait this long for a restarted instance
+  double resend_max_s = 0.0;          // > resend_s: each re-send of a step doubles the interval up to this (a lost
+                                      // sample is repaired by the first, a long wait does not flood)
 };
 
 /// What a participant's heartbeat (ServiceStatus) last said.
@@ -148,6 +151,7 @@ class Master {
   std::map<std::string, Peer> peers_;
   std::uint64_t k_ = 0;
   Clock::time_point wait_start_{}, next_resend_{};
+  double resend_interval_s_ = 0.0;  // the current step's interval between re-sends
   Clock::time_point silent_until_{};  // the last poll of this wait that saw a silent participant
 };
 
@@ -178,6 +182,15 @@ class Pacer {
 struct Stats {
   std::vector<double> step_us;  // wall time of every step (bounded)
   std::uint64_t resends = 0;
+  /// Lockstep: the steps that had to wait (a poll found something missing), by what was still
+  /// missing at the last such poll, i.e. what the step waited for last: their count and wall time.
+  struct Waited {
+    std::uint64_t steps = 0;
+    double wall_s = 0.0;
+  };
+  std::map<std::string, Waited> waited_for;
+  /// "recorder 410 steps 12.3 s, energy_monitor ..." (the largest first), or "none".
+  std::string waited_for_text() const;
   std::uint64_t steps = 0;
   double wall_s = 0.0;
   double p50_us() const;

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -74,6 +76,12 @@ void apply(Qos& q, QosClass c, int max_vehicles, int instances_per_vehicle, int 
   q.resource_limits().allocated_samples = std::min(instances * depth, 64);
 }
 
+/// Seconds as an RTPS duration, rounded to the nanosecond.
+eprosima::fastrtps::Duration_t rtps_duration(double s) {
+  const long long ns = std::llround(s * 1e9);
+  return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ns / 1'000'000'000), static_cast<std::uint32_t>(ns % 1'000'000'000));
+}
+
 }  // namespace
 
 Settings resolve_settings(const DdsConfig& dds) {
@@ -87,6 +95,7 @@ Settings resolve_settings(const DdsConfig& dds) {
     s.vehicle_id = static_cast<std::uint32_t>(*v);
   if (const char* p = std::getenv("ECOFLIGHT_TOPIC_PREFIX")) s.topic_prefix = p;  // empty: no prefix
   s.log_level = dds.log_level;
+  s.reliable = ReliableTimes{dds.reliable_heartbeat_period_s, dds.nack_response_delay_s, dds.heartbeat_response_delay_s};
   if (const char* l = std::getenv("ECOFLIGHT_LOG_LEVEL")) {
     const std::string level = l;
     // The levels of the dds.log_level key (its schema checks the config's value).
@@ -99,19 +108,27 @@ Settings resolve_settings(const DdsConfig& dds) {
   return s;
 }
 
-fdds::DataWriterQos writer_qos(const fdds::DataWriterQos& base, QosClass c, int max_vehicles, int instances_per_vehicle) {
+fdds::DataWriterQos writer_qos(const fdds::DataWriterQos& base, QosClass c, int max_vehicles, int instances_per_vehicle,
+                               const ReliableTimes& times) {
   fdds::DataWriterQos q = base;
   apply(q, c, max_vehicles, instances_per_vehicle);
   // Readers acknowledge only after a writer HEARTBEAT: with Fast DDS' 3 s default a late joiner got
   // the latched status, and Heartbeat::finish() the acks it waits for, only with the next sample.
-  if (c != QosClass::Telemetry) q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  // In lockstep a lost sample is asked for only after the next HEARTBEAT too (nothing newer comes
+  // to reveal the hole), so this period is what a loss costs (docs/reliability.md).
+  if (c != QosClass::Telemetry) {
+    auto& t = q.reliable_writer_qos().times;
+    t.heartbeatPeriod = rtps_duration(times.heartbeat_period_s);
+    t.nackResponseDelay = rtps_duration(times.nack_response_delay_s);
+  }
   return q;
 }
 
 fdds::DataReaderQos reader_qos(const fdds::DataReaderQos& base, QosClass c, int max_vehicles, int instances_per_vehicle,
-                               int depth) {
+                               int depth, const ReliableTimes& times) {
   fdds::DataReaderQos q = base;
   apply(q, c, max_vehicles, instances_per_vehicle, depth);
+  if (c != QosClass::Telemetry) q.reliable_reader_qos().times.heartbeatResponseDelay = rtps_duration(times.heartbeat_response_delay_s);
   return q;
 }
 

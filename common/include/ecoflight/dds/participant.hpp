@@ -39,12 +39,20 @@ class DdsError : public std::runtime_error {
 /// ECOFLIGHT_DOMAIN_ID, ECOFLIGHT_VEHICLE_ID, ECOFLIGHT_TOPIC_PREFIX, ECOFLIGHT_LOG_LEVEL
 /// (FASTRTPS_DEFAULT_PROFILES_FILE is read by Fast DDS itself and sets the participant defaults,
 /// e.g. transports and discovery).
+/// RTPS repair timing of the reliable topics (dds.reliable_heartbeat_period_s and the two delays).
+struct ReliableTimes {
+  double heartbeat_period_s = 0.1;
+  double nack_response_delay_s = 0.005;
+  double heartbeat_response_delay_s = 0.005;
+};
+
 struct Settings {
   int domain_id = 0;
   std::uint32_t vehicle_id = 1;
   std::string topic_prefix;
   int max_vehicles = 32;
   std::string log_level = "info";
+  ReliableTimes reliable;
 };
 
 /// Applies the environment overrides to `dds`. A variable that is set must be valid: empty (except
@@ -79,11 +87,12 @@ enum class QosClass {
 };
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(const eprosima::fastdds::dds::DataWriterQos& base, QosClass c,
-                                                 int max_vehicles, int instances_per_vehicle = 1);
+                                                 int max_vehicles, int instances_per_vehicle = 1, const ReliableTimes& times = {});
 /// `depth` > 0 overrides the class's history depth (a recorder keeps more, so a slow disk does not
 /// overwrite samples it has not taken yet; depth is not part of QoS matching).
 eprosima::fastdds::dds::DataReaderQos reader_qos(const eprosima::fastdds::dds::DataReaderQos& base, QosClass c,
-                                                 int max_vehicles, int instances_per_vehicle = 1, int depth = 0);
+                                                 int max_vehicles, int instances_per_vehicle = 1, int depth = 0,
+                                                 const ReliableTimes& times = {});
 
 /// A typed writer; write() returns false (and logs nothing) when DDS refuses the sample.
 template <class T>
@@ -165,7 +174,7 @@ class Participant {
   template <class PST>
   Writer<typename PST::type> writer(const std::string& suffix, QosClass qos, int instances_per_vehicle = 1, int depth = 0) {
     auto* t = topic<PST>(suffix);
-    auto q = writer_qos(publisher_->get_default_datawriter_qos(), qos, settings_.max_vehicles, instances_per_vehicle);
+    auto q = writer_qos(publisher_->get_default_datawriter_qos(), qos, settings_.max_vehicles, instances_per_vehicle, settings_.reliable);
     if (depth > 0) {
       const int instances = q.resource_limits().max_instances;
       q.history().depth = depth;
@@ -208,7 +217,8 @@ class Participant {
                   int instances_per_vehicle, int depth) {
     auto* t = topic<PST>(suffix);
     auto* r = subscriber_->create_datareader(
-        t, reader_qos(subscriber_->get_default_datareader_qos(), qos, settings_.max_vehicles, instances_per_vehicle, depth),
+        t, reader_qos(subscriber_->get_default_datareader_qos(), qos, settings_.max_vehicles, instances_per_vehicle, depth,
+                   settings_.reliable),
         listener.get());
     if (!r) throw DdsError("cannot create a DataReader on topic '" + t->get_name() + "'");
     listeners_.push_back(std::move(listener));
