@@ -69,15 +69,24 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
     d.kind = Decision::Advance;
     return d;
   }
-  // One that finished ends the run normally when it owes this step (the mission is complete).
+  // One that finished ends the run normally when it owes this step (the mission is complete), once
+  // the others due at this step have answered it: the last step's outputs (the recorder's rows, the
+  // monitor's state) are not left to a lost sample that nobody would re-send.
+  std::string finished;
+  bool others_due = !extra_missing.empty();
   for (const auto* p : gate_missing) {
     const auto it = peers_.find(p->name);
     if (it != peers_.end() && it->second.state == PeerState::Finished) {
-      d.kind = Decision::Ended;
-      d.normal = true;
-      d.message = p->name + " finished" + (it->second.detail.empty() ? std::string() : ": " + it->second.detail);
-      return d;
+      if (finished.empty()) finished = p->name + " finished" + (it->second.detail.empty() ? std::string() : ": " + it->second.detail);
+    } else {
+      others_due = true;
     }
+  }
+  if (!finished.empty() && !others_due) {
+    d.kind = Decision::Ended;
+    d.normal = true;
+    d.message = finished;
+    return d;
   }
   double timeout = k_ == 0 ? t_.startup_timeout_s : t_.step_timeout_s;
   bool any_busy = false;

@@ -139,6 +139,12 @@ TEST(LockstepMaster, AFailedParticipantEndsTheRunAtOnceAFinishedOneNormallyWhenI
   ASSERT_EQ(d.kind, Master::Decision::Ended);
   EXPECT_TRUE(d.normal);
   EXPECT_NE(d.message.find("mission finished: landed"), std::string::npos);
+  // The others due at the step answer it first (the last step's outputs are complete).
+  m.begin(20, t0);
+  EXPECT_EQ(m.poll(t0).kind, Master::Decision::Wait);
+  EXPECT_EQ(m.poll(t0 + 60ms).kind, Master::Decision::Resend);  // still re-sent meanwhile
+  m.report("regulator", 20);
+  EXPECT_EQ(m.poll(t0 + 61ms).kind, Master::Decision::Ended);
   m.heartbeat("regulator", PeerState::Failed, "exit code 3", t0);
   m.begin(11, t0);
   const auto f = m.poll(t0);
