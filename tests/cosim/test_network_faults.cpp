@@ -30,6 +30,7 @@
 #include "ecoflight/dds/fault_transport.hpp"
 #include "ecoflight/dds/participant.hpp"
 #include "ecoflight/exit_codes.hpp"
+#include "net_faults.hpp"
 #include "text.hpp"
 
 namespace ecoflight {
@@ -70,19 +71,6 @@ std::string scenario(double v0, int duration_s, int trigger_s, bool lockstep) {
   text = set_yaml(text, "trigger_time_s", std::to_string(trigger_s));
   if (!lockstep) return std::regex_replace(text, std::regex("time_mode: lockstep"), "time_mode: realtime");
   return add_sim(text, "lockstep_wait_for", "\"energy_monitor,cruise_regulator,recorder\"");
-}
-
-/// What one service's fault transport logged at its end.
-struct Counts {
-  unsigned long long received = 0, selected = 0, dropped = 0, delayed = 0;
-  double mean_ms = 0, max_ms = 0;
-};
-std::optional<Counts> fault_counts(const std::string& log) {
-  static const std::regex re(
-      R"(network faults \(.*\): (\d+) datagrams received, (\d+) of them .*; dropped (\d+) \(.*\), delayed (\d+) \(.*, mean ([0-9.]+) ms, max ([0-9.]+) ms\))");
-  std::smatch m;
-  if (!std::regex_search(log, m, re)) return std::nullopt;
-  return Counts{std::stoull(m[1]), std::stoull(m[2]), std::stoull(m[3]), std::stoull(m[4]), std::stod(m[5]), std::stod(m[6])};
 }
 
 /// The test's own (fault-free) participant on a run's domain and prefix: which services have said
@@ -210,31 +198,9 @@ void expect_every_step(const std::string& csv, unsigned long long last, const st
   for (std::size_t i = 0; i < r.size(); ++i) ASSERT_EQ(r[i].substr(0, r[i].find(',')), std::to_string(i)) << what << ": a hole or duplicate";
 }
 
-/// Each service's transport applied the fault: over `min_datagrams` user datagrams, the dropped share
-/// within 5 standard deviations (binomial) of `drop_percent`, the delays uniform in [0, jitter_ms]
-/// (mean within 10 % of jitter/2, maximum above 90 % of the jitter).
+/// Each service's transport applied the fault (test_support::expect_fault_applied).
 void expect_faults_applied(const FaultRun& run, double drop_percent, double jitter_ms, unsigned long long min_datagrams = 1000) {
-  for (const auto& s : kServices) {
-    const auto c = fault_counts(run.log(s));
-    ASSERT_TRUE(c) << s << " logged no fault counts:\n" << tail(run.log(s));
-    EXPECT_NE(run.log(s).find("network faults injected"), std::string::npos) << s;
-    ASSERT_GT(c->selected, min_datagrams) << s;
-    const double n = static_cast<double>(c->selected), p = drop_percent / 100;
-    const double dropped = 100.0 * static_cast<double>(c->dropped) / n;
-    const double delayed = 100.0 * static_cast<double>(c->delayed) / static_cast<double>(c->selected);
-    EXPECT_NEAR(dropped, drop_percent, 500.0 * std::sqrt(p * (1 - p) / n)) << s;
-    if (jitter_ms > 0) {
-      EXPECT_NEAR(delayed + dropped, 100.0, 1e-9) << s << ": every datagram not dropped is delayed";
-      EXPECT_NEAR(c->mean_ms, jitter_ms / 2, jitter_ms / 20) << s;
-      EXPECT_LE(c->max_ms, jitter_ms) << s;
-      EXPECT_GT(c->max_ms, 0.9 * jitter_ms) << s;
-    } else {
-      EXPECT_EQ(c->delayed, 0u) << s;
-    }
-    std::cout << "  " << s << ": " << c->selected << " of " << c->received << " datagrams user traffic; dropped " << c->dropped << " ("
-              << fix(dropped, 2) << " %), delayed " << c->delayed << " (mean " << fix(c->mean_ms, 1) << " ms, max " << fix(c->max_ms, 1)
-              << " ms)" << std::endl;
-  }
+  for (const auto& s : kServices) test_support::expect_fault_applied(s, run.log(s), drop_percent, jitter_ms, min_datagrams);
 }
 
 std::string throughput(const std::string& plant_log) {

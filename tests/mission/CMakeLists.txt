@@ -48,7 +48,7 @@ set_tests_properties(mission_launcher PROPERTIES TIMEOUT 120 LABELS "mission;mul
 # Issue 9 §1: kill -9 and restart the energy monitor, the cruise regulator and the recorder during
 # the cruise of the whole mission (1 km route), against an uninterrupted run; on UDP only (a
 # restarted process must not reuse a dead one's shared-memory port: docs/reliability.md).
-add_executable(ecoflight_restart_multiprocess_tests test_restart_multiprocess.cpp)
+add_executable(ecoflight_restart_multiprocess_tests test_restart_multiprocess.cpp test_mission_netfaults.cpp)
 target_link_libraries(ecoflight_restart_multiprocess_tests PRIVATE ecoflight::dds ecoflight_strict_gtest_main ecoflight_warnings)
 add_dependencies(ecoflight_restart_multiprocess_tests ${MISSION_SERVICES} ecoflight-recorder)
 target_compile_definitions(ecoflight_restart_multiprocess_tests PRIVATE
@@ -67,3 +67,10 @@ add_test(NAME mission_restart_realtime COMMAND ecoflight_restart_multiprocess_te
 set_tests_properties(mission_restart_lockstep mission_restart_realtime PROPERTIES TIMEOUT 900 LABELS "mission;multiprocess;restart"
                      RESOURCE_LOCK cosim_cpu
                      ENVIRONMENT "FASTRTPS_DEFAULT_PROFILES_FILE=${PROJECT_SOURCE_DIR}/deploy/containers/fastdds-udp.xml")
+
+# Issue 9, network faults: the whole mission (short route) in lockstep with 10 % of every service's
+# received user datagrams lost, the optimizer's included, against a fault-free run flown at the same
+# time: it lands with the same totals and recorder files, bit for bit (docs/reliability.md). It is
+# built into ecoflight_restart_multiprocess_tests (the same services and definitions).
+add_test(NAME net_loss10_mission COMMAND ecoflight_restart_multiprocess_tests --gtest_filter=MissionNetFaults.Loss10LockstepWholeMissionLandsAsWithoutFaults)
+set_tests_properties(net_loss10_mission PROPERTIES TIMEOUT 1200 LABELS "mission;multiprocess;netfaults" RESOURCE_LOCK cosim_cpu)

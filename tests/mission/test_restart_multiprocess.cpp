@@ -34,18 +34,8 @@ using Clock = std::chrono::steady_clock;
 using test_support::Process;
 using test_support::read_file;
 using test_support::read_summary;
+using test_support::steps_of;
 using test_support::tail;
-
-/// The first column (step) of every data row of a recorder CSV.
-std::vector<std::uint64_t> steps_of(const fs::path& p) {
-  std::vector<std::uint64_t> v;
-  std::ifstream f(p);
-  std::string line;
-  std::getline(f, line);
-  while (std::getline(f, line))
-    if (!line.empty()) v.push_back(std::stoull(line.substr(0, line.find(','))));
-  return v;
-}
 
 std::size_t data_rows(const fs::path& p) { return steps_of(p).size(); }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -47,6 +48,17 @@ inline std::map<std::string, std::string> read_summary(const std::filesystem::pa
     if (c != std::string::npos) m[line.substr(0, c)] = line.substr(c + 1);
   }
   return m;
+}
+
+/// The first column (step) of every data row of a recorder CSV.
+inline std::vector<std::uint64_t> steps_of(const std::filesystem::path& p) {
+  std::vector<std::uint64_t> v;
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);
+  while (std::getline(f, line))
+    if (!line.empty()) v.push_back(std::stoull(line.substr(0, line.find(','))));
+  return v;
 }
 
 }  // namespace ecoflight::test_support
