@@ -47,6 +47,11 @@ std::string config_text() {
   const std::string waits = "lockstep_wait_for: \"energy_monitor,cruise_regulator,mission\"";
   EXPECT_NE(cfg.find(waits), std::string::npos) << ECOFLIGHT_MISSION_CONFIG;
   cfg = std::regex_replace(cfg, std::regex(waits), "lockstep_wait_for: \"energy_monitor,cruise_regulator,mission,recorder\"");
+  // A lost best-effort state costs one re-send interval: 5 ms (doubling to sim.lockstep_resend_max_s
+  // = 50 ms) instead of the default 50 ms takes this run from 35 to 86 steps/s (194 s -> 80 s of
+  // test, measured on a loaded machine; docs/reliability.md). Both runs use it.
+  cfg = std::regex_replace(cfg, std::regex("\nsim:\n"), "\nsim:\n  lockstep_resend_s: 0.005\n");
+  EXPECT_NE(cfg.find("lockstep_resend_s: 0.005"), std::string::npos) << "no sim: section in " << ECOFLIGHT_MISSION_CONFIG;
   cfg += "mission:\n  destination_x_m: 450\n";
   return cfg;
 }
