@@ -37,9 +37,11 @@ set_tests_properties(deploy.container_kube_play_secure PROPERTIES
                      TIMEOUT 1500 LABELS "container;deploy;multiprocess;security" SKIP_RETURN_CODE 77 RESOURCE_LOCK cosim_cpu)
 
 # The mission with one container per service (deploy/containers/run-mission.sh --secure DIR
-# --discovery multicast): each container mounts only its own identity; the same checks.
+# --discovery multicast): each container mounts only its own identity; the same checks. Label
+# `extended`: scripts/test.sh runs it only with ECOFLIGHT_TEST_EXTENDED=1 (86 s more, on top of the
+# secured kube play above, would take one CI run past its budget).
 add_test(NAME deploy.container_run_mission_secure
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_kube_play.sh ${ECOFLIGHT_SERVICES_BUILD_DIR} ${ECOFLIGHT_DEPLOY_WORK_DIR}/run-mission-secure
                  --run-mission-secure)
 set_tests_properties(deploy.container_run_mission_secure PROPERTIES
-                     TIMEOUT 1500 LABELS "container;deploy;multiprocess;security" SKIP_RETURN_CODE 77 RESOURCE_LOCK cosim_cpu)
+                     TIMEOUT 1500 LABELS "container;deploy;multiprocess;security;extended" SKIP_RETURN_CODE 77 RESOURCE_LOCK cosim_cpu)
