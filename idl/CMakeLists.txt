@@ -29,5 +29,13 @@ add_library(ecoflight::idl ALIAS ecoflight_idl)
 target_include_directories(ecoflight_idl SYSTEM PUBLIC ${ECOFLIGHT_IDL_OUT})
 target_link_libraries(ecoflight_idl PUBLIC fastrtps fastcdr)
 set_target_properties(ecoflight_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# UBSan: fastcdr 1.0's Cdr.h serialises a sequence of arrays as serializeArray(v.data(), n), which
+# calls data() on the first array through that pointer: null for an empty sequence (a trajectory
+# reply that carries an error has no states). That member call on a null pointer is UB in the
+# header, instantiated here, and aborts a -fno-sanitize-recover build. The generated code alone
+# goes without the null check; ours keeps every check (docs/reliability.md, "Sanitizers").
+if(ECOFLIGHT_SANITIZE MATCHES "undefined")
+  target_compile_options(ecoflight_idl PRIVATE -fno-sanitize=null)
+endif()
 # The IDL itself, installed next to the binaries' docs for other DDS vendors' tools (Cyclone idlc).
 set(ECOFLIGHT_IDL_FILE ${ECOFLIGHT_IDL} CACHE INTERNAL "ecoflight.idl path")

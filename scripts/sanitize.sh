@@ -34,7 +34,12 @@ echo "sanitize: $KIND build $(($(date +%s) - t0)) s" >&2
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$SUPP/ubsan.supp"
 if [ "$KIND" != tsan ]; then
   # detect_leaks: LeakSanitizer at exit; lsan.supp lists third-party leaks.
-  export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:print_suppressions=0"
+  # new_delete_type_mismatch=0: Debian's Fast DDS 2.9 deletes every DataReader's
+  # StatisticsReaderImpl (64 bytes) through its 56-byte base class inside libfastrtps
+  # (RTPSReader::~RTPSReader), so every process that deletes a reader aborted; ASan cannot suppress
+  # that report by library, only switch the check off (for our code too: gcc's -Wdelete-non-virtual-dtor
+  # in -Wall covers ours at compile time).
+  export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:new_delete_type_mismatch=0:print_suppressions=0"
   export LSAN_OPTIONS="suppressions=$SUPP/lsan.supp:print_suppressions=0"
 else
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=$SUPP/tsan.supp:print_suppressions=0"
