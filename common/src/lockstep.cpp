@@ -43,6 +43,7 @@ void Master::begin(std::uint64_t k, Clock::time_point now) {
   wait_start_ = now;
   resend_interval_s_ = t_.resend_s;
   next_resend_ = now + seconds(resend_interval_s_);
+  extras_since_.clear();
 }
 
 bool Master::busy(const std::string& name, Clock::time_point now) const {
@@ -62,6 +63,7 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
       return d;
     }
   }
+  for (const auto& e : extra_missing) extras_since_.try_emplace(e, now);
   const auto gate_missing = gate_.missing(k_);
   for (const auto* p : gate_missing) d.missing.push_back(p->name);
   d.missing.insert(d.missing.end(), extra_missing.begin(), extra_missing.end());
@@ -129,7 +131,12 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
   const Clock::time_point clock_start = std::max(wait_start_, silent_until_);
   Clock::time_point deadline = clock_start + seconds(timeout);
   if (d.silent.empty()) {
-    bool late = age_s(clock_start) > timeout && !extra_missing.empty();
+    bool late = false;
+    for (const auto& e : extra_missing) {
+      const auto start = std::max(clock_start, extras_since_.at(e));
+      late = late || age_s(start) > timeout;
+      deadline = std::max(deadline, start + seconds(timeout));
+    }
     for (const auto* p : gate_missing) {
       const auto it = peers_.find(p->name);
       if (it == peers_.end() || it->second.state == PeerState::Unknown) {

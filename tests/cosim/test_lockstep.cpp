@@ -124,6 +124,36 @@ TEST(LockstepMaster, ABusyParticipantWithAFreshHeartbeatMayTakeTheBusyTimeout) {
   EXPECT_NE(e.message.find("sim.busy_timeout_s"), std::string::npos) << e.message;
 }
 
+TEST(LockstepMaster, AnExtraAwaitedOnlyAfterALongBusyAnswerGetsItsOwnTimeout) {
+  // The mission plans the landing for longer than the step timeout (busy, heartbeats fresh), then
+  // answers the step with a trajectory-mode command: only now does the plant wait for the reply.
+  // Measured under ASan (a 4.7 s solve): the wait timed out 1 ms after it began, its clock having
+  // run from the step's start. The extra's own window starts when it is first missing.
+  Master m(fast_timing());
+  m.gate().add("mission", 10);
+  const auto t0 = Clock::now();
+  m.begin(10, t0);
+  for (int i = 0; i <= 20; ++i) m.heartbeat("mission", PeerState::Busy, "planning the landing", t0 + i * 100ms);
+  EXPECT_NE(m.poll(t0 + 2000ms).kind, Master::Decision::Timeout);
+  m.heartbeat("mission", PeerState::Running, "", t0 + 2050ms);
+  m.report("mission", 10);
+  const std::vector<std::string> reply{"trajectory reply to request 7"};
+  EXPECT_NE(m.poll(t0 + 2100ms, reply).kind, Master::Decision::Timeout);  // 2.1 s after the step's start
+  m.heartbeat("mission", PeerState::Running, "", t0 + 2400ms);
+  EXPECT_NE(m.poll(t0 + 2500ms, reply).kind, Master::Decision::Timeout);  // 0.4 s of its own 0.5 s
+  m.heartbeat("mission", PeerState::Running, "", t0 + 2650ms);
+  const auto d = m.poll(t0 + 2700ms, reply);
+  ASSERT_EQ(d.kind, Master::Decision::Timeout);
+  EXPECT_NE(d.message.find("trajectory reply to request 7"), std::string::npos) << d.message;
+  // It arrives in time: the step advances.
+  Master ok(fast_timing());
+  ok.gate().add("mission", 10);
+  ok.begin(10, t0);
+  ok.report("mission", 10);
+  EXPECT_NE(ok.poll(t0 + 2000ms, reply).kind, Master::Decision::Timeout);
+  EXPECT_EQ(ok.poll(t0 + 2100ms).kind, Master::Decision::Advance);
+}
+
 TEST(LockstepMaster, AFailedParticipantEndsTheRunAtOnceAFinishedOneNormallyWhenItOwesTheStep) {
   Master m(fast_timing());
   m.gate().add("regulator", 5);

@@ -153,6 +153,10 @@ class Master {
   Clock::time_point wait_start_{}, next_resend_{};
   double resend_interval_s_ = 0.0;  // the current step's interval between re-sends
   Clock::time_point silent_until_{};  // the last poll of this wait that saw a silent participant
+  // When each extra condition of this step was first seen missing: its timeout runs from then, not
+  // from the step's start (a trajectory reply awaited only once the mission, busy solving it for
+  // longer than the step timeout, has answered the step must get its own window).
+  std::map<std::string, Clock::time_point> extras_since_;
 };
 
 /// Wall-clock schedule of the real-time mode.
