@@ -129,18 +129,20 @@ Master::Decision Master::poll(Clock::time_point now, const std::vector<std::stri
   // participant was back. A missing participant that kept its heartbeat for longer than the timeout
   // without answering is hung; one never heard (or an extra) times out after the timeout.
   const Clock::time_point clock_start = std::max(wait_start_, silent_until_);
-  Clock::time_point deadline = clock_start + seconds(timeout);
+  // The earliest moment something missing can time out (the wake-up), each on its own clock.
+  Clock::time_point deadline = Clock::time_point::max();
   if (d.silent.empty()) {
     bool late = false;
     for (const auto& e : extra_missing) {
       const auto start = std::max(clock_start, extras_since_.at(e));
       late = late || age_s(start) > timeout;
-      deadline = std::max(deadline, start + seconds(timeout));
+      deadline = std::min(deadline, start + seconds(timeout));
     }
     for (const auto* p : gate_missing) {
       const auto it = peers_.find(p->name);
       if (it == peers_.end() || it->second.state == PeerState::Unknown) {
         late = late || age_s(clock_start) > timeout;
+        deadline = std::min(deadline, clock_start + seconds(timeout));
         continue;
       }
       const auto start = std::max(clock_start, it->second.instance_since);

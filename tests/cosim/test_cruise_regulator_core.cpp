@@ -216,7 +216,9 @@ TEST(CruiseRegulatorCore, LateTicksKeepTheIntegralOnSimTime) {
   CruiseRegulatorCore on_time(c.cosim.cruise_regulator, kStep, true), late(c.cosim.cruise_regulator, kStep, true);
   // A gradient small enough that no limit acts (the anti-windup would freeze the integral).
   for (std::uint64_t k : {0u, 5u, 10u}) on_time.update(at(k, 8.0, -1e-3));
-  for (std::uint64_t k : {0u, 7u, 10u}) late.update(at(k, 8.0, -1e-3));
+  for (std::uint64_t k : {0u, 7u}) late.update(at(k, 8.0, -1e-3));
+  EXPECT_NEAR(late.snapshot().integral, -7e-5, 1e-15);  // answered at 7 (without late ticks: still 0)
+  late.update(at(10, 8.0, -1e-3));
   EXPECT_NEAR(late.snapshot().integral, on_time.snapshot().integral, 1e-15);
   EXPECT_NEAR(late.snapshot().integral, -1e-4, 1e-15);
 }

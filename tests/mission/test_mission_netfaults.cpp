@@ -6,6 +6,7 @@
 // and monitor, per phase), touchdown and the recorder's per-step files bit for bit, every step
 // recorded once. The real binaries, each its own process, a test-unique domain and prefix per run;
 // the plant starts once the others' heartbeats are up (ecoflight-status); every wait has a deadline.
+#include <cstdlib>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -50,8 +51,11 @@ std::string config_text() {
   // A lost best-effort state costs one re-send interval: 5 ms (doubling to sim.lockstep_resend_max_s
   // = 50 ms) instead of the default 50 ms takes this run from 35 to 86 steps/s (194 s -> 80 s of
   // test, measured on a loaded machine; docs/reliability.md). Both runs use it.
-  cfg = std::regex_replace(cfg, std::regex("\nsim:\n"), "\nsim:\n  lockstep_resend_s: 0.005\n");
-  EXPECT_NE(cfg.find("lockstep_resend_s: 0.005"), std::string::npos) << "no sim: section in " << ECOFLIGHT_MISSION_CONFIG;
+  // ECOFLIGHT_TEST_LOCKSTEP_RESEND_S measures another value (the docs' 0.01 and 0.05 rows).
+  const char* env = std::getenv("ECOFLIGHT_TEST_LOCKSTEP_RESEND_S");
+  const std::string resend = std::string("lockstep_resend_s: ") + (env && *env ? env : "0.005");
+  cfg = std::regex_replace(cfg, std::regex("\nsim:\n"), "\nsim:\n  " + resend + "\n");
+  EXPECT_NE(cfg.find(resend), std::string::npos) << "no sim: section in " << ECOFLIGHT_MISSION_CONFIG;
   cfg += "mission:\n  destination_x_m: 450\n";
   return cfg;
 }
