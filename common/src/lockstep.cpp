@@ -197,6 +197,7 @@ void PeerWatch::heartbeat(std::uint64_t instance, PeerState state, std::uint64_t
                             state_ != PeerState::Finished && state_ != PeerState::Failed;
     if (ours_alive || restarted_) {
       ++ignored_;
+      other_seen_ = true, other_last_ = now;
       return;
     }
     restarted_ = true;
@@ -213,6 +214,11 @@ PeerWatch::Verdict PeerWatch::verdict(Clock::time_point now) const {
   if (state_ == PeerState::Finished) return Verdict::Ended;
   if (state_ == PeerState::Failed) return Verdict::Failed;
   if (restarted_) return Verdict::Restarted;
+  // Another instance heard after ours last spoke, and ours silent past restart_silence_s since: a
+  // restart, even when the new instance has gone again (it stops as soon as one follower refuses it,
+  // so the others may never hear it after the silence).
+  const double silent_s = std::chrono::duration<double>(now - last_).count();
+  if (other_seen_ && other_last_ > last_ && silent_s > std::min(t_.restart_silence_s, t_.silent_timeout_s)) return Verdict::Restarted;
   if (std::chrono::duration<double>(now - last_).count() > t_.silent_timeout_s) return Verdict::Silent;
   return Verdict::Alive;
 }

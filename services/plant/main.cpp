@@ -314,6 +314,7 @@ int run(edds::ServiceContext& ctx) {
   std::mutex twin_mutex;
   lockstep::TwinCheck twin(P.instance(), ctx.heartbeat.started_wall_time_ns(), sim.liveliness_timeout_s);
   std::string refusal;
+  std::atomic<bool> refused_as_restart{false};
   P.reader_with_info<ecoflight::ServiceStatusPubSubType>(
       edds::topic::kStatus, edds::QosClass::Latched,
       [&](const ecoflight::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo& info) {
@@ -330,6 +331,9 @@ int run(edds::ServiceContext& ctx) {
         // A new instance of a follower with state (a restart, or the first start): its snapshot.
         if ((service == "energy_monitor" || service == "cruise_regulator") && resume.heard(service, from)) publish_resumes();
         if (!loop.watches(service)) return;
+        // A follower that ended with kPlantLost does not follow this plant: we are a restart (or
+        // a twin) that it refused.
+        if (s.state() == ecoflight::SERVICE_ERROR && s.exit_code() == exit_code::kPlantLost) refused_as_restart = true;
         loop.heartbeat(service, edds::peer_state_of(static_cast<int>(s.state()), true), s.detail().to_string(), from);
       },
       16);
@@ -378,6 +382,17 @@ int run(edds::ServiceContext& ctx) {
                                 : "stopping at step " + std::to_string(res.final_step) + ": " + res.message;
     spdlog::error("{}", msg);
     ctx.heartbeat.set(edds::Heartbeat::State::Error, msg, code);
+    if (code == exit_code::kParticipantFailed && refused_as_restart) {
+      // Refused as a restart by one follower: the others must hear this instance too, or they wait
+      // sim.peer_timeout_s for the old one. Discovery of a plant restarted after kill -9 took 3.3 s
+      // (Cosim.PlantRestarted), and a follower calls another instance a restart only after
+      // 3 heartbeat periods of silence from the old one: keep this ERROR heartbeat up that long and
+      // as long again before leaving.
+      const double linger_s = 6.0 * cfg.cosim.dds.heartbeat_period_s;
+      spdlog::info("keeping this ERROR heartbeat up for {:.1f} s, so that every follower hears the restart", linger_s);
+      const auto until = lockstep::Clock::now() + std::chrono::duration_cast<lockstep::Clock::duration>(std::chrono::duration<double>(linger_s));
+      edds::wait_until([&] { return edds::shutdown_requested() || lockstep::Clock::now() >= until; });
+    }
     return code;
   }
   if (res.kind == lockstep::StepLoop::Result::Finished && !res.message.empty()) spdlog::info("run ends at step {}: {}", s.step, res.message);

@@ -393,6 +393,26 @@ TEST(PeerWatch, AFollowerSeesThePlantEndFailGoSilentOrRestartNeverWaitsForever) 
     w.heartbeat(7, PeerState::Running, 24258, "", t0 + 13s);  // too late: stays restarted
     EXPECT_TRUE(w.lost(t0 + 13s));
   }
+  {  // the new instance spoke only while ours was still within restart_silence_s, then went (it
+     // stopped because another follower refused it): still a restart once ours has been silent that
+     // long, not a wait for the silent timeout (the CI race of Cosim.PlantRestarted)
+    PeerWatch w("plant", t, t0);
+    w.heartbeat(7, PeerState::Running, 24257, "", t0 + 1s);
+    w.heartbeat(9, PeerState::Running, 0, "", t0 + 2s);
+    w.heartbeat(9, PeerState::Failed, 0, "plant restarted", t0 + 3s);
+    EXPECT_EQ(w.ignored_heartbeats(), 2u);
+    EXPECT_EQ(w.verdict(t0 + 3500ms), PeerWatch::Verdict::Alive);
+    EXPECT_EQ(w.verdict(t0 + 4100ms), PeerWatch::Verdict::Restarted);
+    EXPECT_NE(w.message(t0 + 4100ms).find("restarted"), std::string::npos);
+  }
+  {  // a twin heard before ours last spoke does not turn ours going silent into a restart
+    PeerWatch w("plant", t, t0);
+    w.heartbeat(9, PeerState::Running, 0, "", t0 + 1s);  // first heard: followed
+    w.heartbeat(7, PeerState::Running, 5, "", t0 + 1500ms);  // a twin, ignored
+    w.heartbeat(9, PeerState::Running, 100, "", t0 + 2s);
+    EXPECT_EQ(w.verdict(t0 + 8s), PeerWatch::Verdict::Alive);
+    EXPECT_EQ(w.verdict(t0 + 13s), PeerWatch::Verdict::Silent);
+  }
 }
 
 TEST(TwinCheck, TheYoungerOfTwoLivePlantsRefusesTheOlderFlies) {

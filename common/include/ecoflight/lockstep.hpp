@@ -256,6 +256,8 @@ class PeerWatch {
   std::string detail_;
   Clock::time_point last_{};
   bool restarted_ = false;
+  bool other_seen_ = false;          // another instance was heard (and ignored) ...
+  Clock::time_point other_last_{};   // ... last at this time
   std::uint64_t ignored_ = 0;
 };
 
