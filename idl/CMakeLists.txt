@@ -39,3 +39,19 @@ if(ECOFLIGHT_SANITIZE MATCHES "undefined")
 endif()
 # The IDL itself, installed next to the binaries' docs for other DDS vendors' tools (Cyclone idlc).
 set(ECOFLIGHT_IDL_FILE ${ECOFLIGHT_IDL} CACHE INTERNAL "ecoflight.idl path")
+
+# Field-level reflection of the same types (JSON, CSV, JSON Schema, a registry by DDS type name)
+# for the subscriber tools and the Foxglove bridge: idl/gen_reflect.py, at build time, from the IDL.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(ECOFLIGHT_REFLECT_OUT ${ECOFLIGHT_IDL_OUT}/ecoflight_reflect.h ${ECOFLIGHT_IDL_OUT}/ecoflight_reflect.cpp)
+add_custom_command(
+  OUTPUT ${ECOFLIGHT_REFLECT_OUT}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ECOFLIGHT_IDL_OUT}
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/gen_reflect.py ${ECOFLIGHT_IDL} ${ECOFLIGHT_REFLECT_OUT}
+  DEPENDS ${ECOFLIGHT_IDL} ${CMAKE_CURRENT_SOURCE_DIR}/gen_reflect.py
+  COMMENT "gen_reflect.py: generating JSON/CSV reflection from ecoflight.idl"
+  VERBATIM)
+add_library(ecoflight_reflect STATIC ${ECOFLIGHT_REFLECT_OUT})
+add_library(ecoflight::reflect ALIAS ecoflight_reflect)
+target_link_libraries(ecoflight_reflect PUBLIC ecoflight_idl PRIVATE fmt::fmt)
+set_target_properties(ecoflight_reflect PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -13,6 +13,7 @@ PACKAGES=(
   coinor-libipopt-dev libsundials-dev
   cyclonedds-dev cyclonedds-tools
   procps python3-matplotlib
+  nlohmann-json3-dev  # JSON: the subscriber tools' tests (docs/tooling.md)
 )
 
 missing=()

@@ -20,9 +20,21 @@ endif()
 # Per-area suites (co-simulation, optimizer), each in its own folder; tests/support holds helpers
 # they share (child processes for the multi-process tests).
 include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)
+# One ctest per GoogleTest case of a multi-process program, serialised with the other CPU-heavy
+# multi-process runs on the 2 cores (RESOURCE_LOCK cosim_cpu):
+#   ecoflight_gtest_cases(<program> <Suite> <timeout s> "<labels>" <ctest name>:<Case> ...)
+function(ecoflight_gtest_cases program suite timeout labels)
+  foreach(entry ${ARGN})
+    string(REPLACE ":" ";" entry "${entry}")
+    list(GET entry 0 name)
+    list(GET entry 1 gtest_case)
+    add_test(NAME ${name} COMMAND ${program} --gtest_filter=${suite}.${gtest_case})
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} LABELS "${labels}" RESOURCE_LOCK cosim_cpu)
+  endforeach()
+endfunction()
 add_library(ecoflight_strict_gtest_main STATIC support/strict_gtest_main.cpp)
 target_link_libraries(ecoflight_strict_gtest_main PUBLIC GTest::gtest)
-foreach(dir cosim optimizer mission deploy recorder fuzz security)
+foreach(dir cosim optimizer mission deploy recorder fuzz security tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -69,7 +69,7 @@ else
   for b in plant/ecoflight-plant energy_monitor/ecoflight-energy-monitor cruise_regulator/ecoflight-cruise-regulator \
            trajectory_optimizer/ecoflight-trajectory-optimizer trajectory_optimizer/ecoflight-plan \
            trajectory_optimizer/ecoflight-plan-client mission/ecoflight-mission recorder/ecoflight-recorder \
-           tools/ecoflight-status ecoflight-config ecoflight-epm; do
+           tools/ecoflight-status tools/ecoflight-topics tools/ecoflight-echo ecoflight-config ecoflight-epm; do
     [ -x "$S/$b" ] || die "$S/$b is missing: build first (scripts/setup.sh), or pass the build directory" 2
     cp "$S/$b" "$CTX/prebuilt/bin/"
   done

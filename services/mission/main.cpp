@@ -149,7 +149,9 @@ int run(edds::ServiceContext& ctx) {
   edds::PlantWatch plant_watch(P, cfg.cosim.sim, cfg.cosim.dds.heartbeat_period_s);  // a plant that goes silent or restarts (kill -9)
   edds::ReaderScope reader_scope(P);  // readers die before the inbox they fill
   P.reader<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry, [&](const ecoflight::PlantState& s) {
-    if (!core.due(s.step()) && lockstep) return;  // not a tick: nothing to answer
+    // Lockstep only: due() then reads nothing the main thread writes (in real time it reads the next
+    // tick, which on_tick() moves on the main thread: a data race TSan found).
+    if (lockstep && !core.due(s.step())) return;  // not a tick: nothing to answer
     in.push([&] { in.states.push_back(view_of(s)); });
   });
   // The monitor's states matter only for the final totals: subscribe once the landing starts (the

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "ecoflight/config.hpp"
+#include "ecoflight/dds/service.hpp"
 #include "ecoflight/dds/participant.hpp"
 #include "ecoflight/exit_codes.hpp"
 #include "ecoflight/sim_clock.hpp"
@@ -49,31 +50,18 @@ struct Seen {
 
 int main(int argc, char** argv) {
   CLI::App app{"Show the ecoflight services' heartbeats of one vehicle, or wait until the named ones are up."};
-  app.set_version_flag("--version", std::string("ecoflight-status ") + ECOFLIGHT_VERSION);
-  std::string config_file, wait_list, want_state = "up";
+  std::string wait_list, want_state = "up";
   double timeout_s = 2.0, max_age_s = 5.0;
   bool quiet = false;
-  app.add_option("-c,--config", config_file, "ecoflight YAML config (dds.* for the domain, prefix, vehicle)");
   app.add_option("--wait", wait_list, "Comma-separated services to wait for (exit 0 when all are in --state)");
   app.add_option("--state", want_state, "With --wait: up (running or waiting), finished, or ended (finished, error or stopped)")
       ->check(CLI::IsMember({"up", "finished", "ended"}));
   app.add_option("--timeout", timeout_s, "Seconds to listen (list) or wait (--wait)")->check(CLI::PositiveNumber);
   app.add_option("--max-age", max_age_s, "A heartbeat older than this is not up [s]")->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", quiet, "With --wait: print nothing on success");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? exit_code::kOk : exit_code::kUsage;
-  }
-  Config cfg;
-  edds::Settings settings;
-  try {
-    cfg = config_file.empty() ? default_config() : load_config_file(config_file);
-    settings = edds::resolve_settings(cfg.cosim.dds);
-  } catch (const std::exception& e) {
-    std::cerr << "ecoflight-status: " << e.what() << "\n";
-    return exit_code::kConfig;
-  }
+  edds::ToolSetup setup;
+  if (const auto stop = edds::setup_tool(app, "ecoflight-status", argc, argv, setup)) return *stop;
+  const edds::Settings& settings = setup.settings;
   const auto wanted = split_list(wait_list);
   std::mutex m;
   std::map<std::string, Seen> seen;

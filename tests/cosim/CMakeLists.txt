@@ -89,3 +89,6 @@ foreach(entry ${NET_FAULT_CASES})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "cosim;multiprocess;netfaults" RESOURCE_LOCK cosim_cpu)
 endforeach()
 set_tests_properties(net_bad_values net_classify PROPERTIES TIMEOUT 120 LABELS "cosim;netfaults")
+# Jitter alone is flown by net_loss_jitter_lockstep too (with loss); this one runs with the
+# extended tests (ECOFLIGHT_TEST_EXTENDED=1 scripts/test.sh), to keep CI within its time budget.
+set_tests_properties(net_jitter50_lockstep PROPERTIES LABELS "cosim;multiprocess;netfaults;extended")

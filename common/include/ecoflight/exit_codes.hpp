@@ -7,6 +7,7 @@ inline constexpr int kFailure = 1;      // runtime failure not covered below
 inline constexpr int kUsage = 2;        // bad command-line flags
 inline constexpr int kConfig = 3;       // config file missing, unreadable or invalid
 inline constexpr int kNotReady = 4;     // ecoflight-status: a waited-for service did not report ready in time
+inline constexpr int kNothingSeen = 5;  // ecoflight-topics, ecoflight-echo: no matching topic, writer or sample within --timeout
 // Co-simulation services (docs/cosimulation.md); a clean stop on SIGINT/SIGTERM is kOk.
 inline constexpr int kDds = 10;              // DDS participant/topic/reader/writer could not be created
 inline constexpr int kLockstepTimeout = 11;  // lockstep: a participant did not deliver its step in time

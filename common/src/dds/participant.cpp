@@ -166,7 +166,8 @@ std::string apply_security(fdds::DomainParticipantQos& qos, const std::string& p
   return base;
 }
 
-Participant::Participant(const Settings& settings, const std::string& name) : settings_(settings) {
+Participant::Participant(const Settings& settings, const std::string& name, fdds::DomainParticipantListener* discovery)
+    : settings_(settings) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Honours FASTRTPS_DEFAULT_PROFILES_FILE (and DEFAULT_FASTRTPS_PROFILES.xml): the default
   // participant profile there becomes our base QoS.
@@ -175,7 +176,8 @@ Participant::Participant(const Settings& settings, const std::string& name) : se
   pq.name(name);
   apply_network_faults(pq, network_faults_from_env(), name);  // test faults: docs/reliability.md
   const std::string security = apply_security(pq, name);
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(settings_.domain_id), pq);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(settings_.domain_id), pq, discovery,
+                                             fdds::StatusMask::none());
   if (!participant_ && !security.empty())
     throw ConfigError("", "Fast DDS refused the credentials in " + security +
                               " (expired or foreign certificate, key not matching it, a document not signed by the "

@@ -10,6 +10,25 @@
 
 namespace ecoflight::dds {
 
+std::optional<int> setup_tool(CLI::App& app, const std::string& tool, int argc, char** argv, ToolSetup& out) {
+  app.set_version_flag("--version", tool + " " + ECOFLIGHT_VERSION);
+  std::string config_path;
+  app.add_option("-c,--config", config_path, "ecoflight YAML config (dds.* for the domain, topic prefix and vehicle)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? exit_code::kOk : exit_code::kUsage;
+  }
+  try {
+    out.config = config_path.empty() ? default_config() : load_config_file(config_path);
+    out.settings = resolve_settings(out.config.cosim.dds);
+  } catch (const std::exception& e) {  // ConfigError, DdsError (a bad environment value)
+    std::cerr << tool << ": " << e.what() << "\n";
+    return exit_code::kConfig;
+  }
+  return std::nullopt;
+}
+
 int run_service(const std::string& service, const std::string& description, int argc, char** argv,
                 const std::function<void(CLI::App&)>& add_options, const std::function<int(ServiceContext&)>& body) {
   CLI::App app{description};

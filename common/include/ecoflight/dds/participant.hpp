@@ -4,6 +4,7 @@
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -20,6 +21,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -154,11 +156,32 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
 /// is created (the Participant then throws a ConfigError naming the directory).
 std::string apply_security(eprosima::fastdds::dds::DomainParticipantQos& qos, const std::string& participant_name);
 
+/// fastddsgen 2.3's getKey() serialises a sample's key into a buffer (and an MD5 state) that are
+/// members of the type support, and one participant shares that object between its writers and
+/// readers of the type. A writer on one thread and a reader's history on a reception thread then
+/// race on it: ThreadSanitizer found it on ServiceStatus, which every service both writes and
+/// reads (docs/reliability.md, "Sanitizers"). A torn key hash files a sample under the wrong
+/// instance. This type support serialises getKey(); everything else is fastddsgen's.
+template <class PST>
+class KeySafeType : public PST {
+ public:
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle, bool force_md5 = false) override {
+    std::lock_guard lock(key_mutex_);
+    return PST::getKey(data, handle, force_md5);
+  }
+
+ private:
+  std::mutex key_mutex_;
+};
+
 /// One DomainParticipant with one publisher and one subscriber; owns every topic, reader and writer.
 class Participant {
  public:
-  /// `name` is the participant name seen by discovery tools ("ecoflight-plant").
-  Participant(const Settings& settings, const std::string& name);
+  /// `name` is the participant name seen by discovery tools ("ecoflight-plant"). `discovery`, when
+  /// given, hears every participant, writer and reader that discovery finds (the subscriber tools);
+  /// it gets no data statuses, so the readers' own listeners keep their samples.
+  Participant(const Settings& settings, const std::string& name,
+              eprosima::fastdds::dds::DomainParticipantListener* discovery = nullptr);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -167,6 +190,17 @@ class Participant {
   /// This participant's instance id (see instance_id()).
   std::uint64_t instance() const { return instance_id(participant_->guid().guidPrefix); }
   std::string topic_name(const std::string& suffix) const { return settings_.topic_prefix + suffix; }
+  /// For tools that pick the type at run time (ecoflight-echo): the DDS entities themselves.
+  eprosima::fastdds::dds::DomainParticipant* raw() const { return participant_; }
+  eprosima::fastdds::dds::Subscriber* raw_subscriber() const { return subscriber_; }
+  /// Registers `type` (owned by the TypeSupport; type information off as for every topic) and
+  /// creates or finds the topic by its full name (the prefix included).
+  eprosima::fastdds::dds::Topic* topic_of_type(const std::string& full_name, eprosima::fastdds::dds::TypeSupport type) {
+    if (auto it = topics_.find(full_name); it != topics_.end()) return it->second;
+    type->auto_fill_type_information(false);
+    type->auto_fill_type_object(false);
+    return make_topic(full_name, type);
+  }
 
   /// PubSubType is fastddsgen's `ecoflight::XPubSubType`; its data type is `typename PST::type`.
   /// `depth` > 0 overrides the class's history depth per instance (the trajectory service keeps
@@ -252,7 +286,7 @@ template <class PST>
 eprosima::fastdds::dds::Topic* Participant::topic(const std::string& suffix) {
   const std::string name = topic_name(suffix);
   if (auto it = topics_.find(name); it != topics_.end()) return it->second;
-  eprosima::fastdds::dds::TypeSupport type(new PST());
+  eprosima::fastdds::dds::TypeSupport type(new KeySafeType<PST>());
   // Cyclone DDS 0.10 rejects the TYPE_INFORMATION parameter Fast DDS 2.9 announces
   // (docs/topics.md); without it both directions interoperate on XCDR1.
   type->auto_fill_type_information(false);

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "ecoflight/config.hpp"
@@ -25,6 +26,17 @@ struct ServiceContext {
 /// std::invalid_argument -> kConfig, DdsError -> kDds, anything else -> kFailure.
 int run_service(const std::string& service, const std::string& description, int argc, char** argv,
                 const std::function<void(CLI::App&)>& add_options, const std::function<int(ServiceContext&)>& body);
+
+/// The start of a DDS command-line tool (ecoflight-status, -topics, -echo): adds -c/--config and
+/// --version to `app`, parses argv, loads the config (the defaults without --config) and resolves
+/// the DDS settings with the environment. Returns the exit code to stop with (0 after --help, 2
+/// for bad flags, 3 for a bad config or environment value, with one line naming `tool`), or
+/// nothing to go on.
+struct ToolSetup {
+  Config config;
+  Settings settings;
+};
+std::optional<int> setup_tool(CLI::App& app, const std::string& tool, int argc, char** argv, ToolSetup& out);
 
 /// Blocks until a shutdown is requested or `done()` returns true, checking every `poll_s`.
 void wait_until(const std::function<bool()>& done, double poll_s = 0.05);

@@ -1,0 +1,109 @@
+// Fast DDS discovery into a tools::Graph: the participant listener of ecoflight-topics and
+// ecoflight-echo. Every discovered participant, writer and reader of the domain is recorded, with
+// the QoS its announcement carries; an optional callback sees each change as it happens (--watch).
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
+#include <fastdds/rtps/builtin/data/ReaderProxyData.h>
+#include <fastdds/rtps/builtin/data/WriterProxyData.h>
+
+#include <functional>
+#include <mutex>
+#include <sstream>
+#include <string>
+
+#include "graph.hpp"
+
+namespace ecoflight::tools {
+
+/// What happened, for --watch: "+" discovered, "-" removed, "~" QoS changed.
+struct GraphEvent {
+  char what = '+';
+  bool is_participant = false;
+  Endpoint endpoint;             // for an endpoint
+  std::string participant_name;  // of the participant (or the endpoint's)
+};
+
+class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  using OnEvent = std::function<void(const GraphEvent&)>;
+  explicit DiscoveryListener(OnEvent on_event = {}) : on_event_(std::move(on_event)) {}
+
+  template <class F>
+  auto with_graph(F&& f) const {
+    std::lock_guard l(m_);
+    return f(graph_);
+  }
+
+  template <class G>
+  static std::string text(const G& guid_or_prefix) {
+    std::ostringstream o;
+    o << guid_or_prefix;
+    return o.str();
+  }
+
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const std::string prefix = text(info.info.m_guid.guidPrefix), name = info.info.m_participantName.to_string();
+    GraphEvent ev;
+    ev.is_participant = true;
+    ev.participant_name = name.empty() ? prefix : name;
+    {
+      std::lock_guard l(m_);
+      if (info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT) {
+        graph_.participant_gone(prefix);
+        ev.what = '-';
+      } else {
+        graph_.participant(prefix, name);
+        ev.what = info.status == S::CHANGED_QOS_PARTICIPANT ? '~' : '+';
+      }
+    }
+    if (on_event_) on_event_(ev);
+  }
+
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    const auto& d = info.info;
+    Endpoint e = make(true, text(d.guid()), text(d.guid().guidPrefix), d.topicName().to_string(), d.typeName().to_string(), d.m_qos);
+    endpoint_event(info.status == S::REMOVED_WRITER ? '-' : info.status == S::CHANGED_QOS_WRITER ? '~' : '+', std::move(e));
+  }
+
+  void on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    const auto& d = info.info;
+    Endpoint e = make(false, text(d.guid()), text(d.guid().guidPrefix), d.topicName().to_string(), d.typeName().to_string(), d.m_qos);
+    endpoint_event(info.status == S::REMOVED_READER ? '-' : info.status == S::CHANGED_QOS_READER ? '~' : '+', std::move(e));
+  }
+
+ private:
+  template <class Q>
+  static Endpoint make(bool writer, std::string guid, std::string prefix, std::string topic, std::string type, const Q& q) {
+    Endpoint e;
+    e.is_writer = writer, e.guid = std::move(guid), e.participant_guid = std::move(prefix), e.topic = std::move(topic), e.type = std::move(type);
+    e.qos.reliable = q.m_reliability.kind == eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS;
+    e.qos.transient_local = q.m_durability.kind != eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS;
+    e.qos.exclusive_ownership = q.m_ownership.kind == eprosima::fastdds::dds::EXCLUSIVE_OWNERSHIP_QOS;
+    for (const auto& p : q.m_partition) e.qos.partitions += (e.qos.partitions.empty() ? "" : ",") + std::string(p.name());
+    return e;
+  }
+  void endpoint_event(char what, Endpoint e) {
+    GraphEvent ev;
+    ev.what = what;
+    {
+      std::lock_guard l(m_);
+      if (what == '-') graph_.endpoint_gone(e.guid);
+      else graph_.endpoint(e);
+      ev.participant_name = graph_.participant_name(e.participant_guid);
+    }
+    ev.endpoint = std::move(e);
+    if (on_event_) on_event_(ev);
+  }
+
+  mutable std::mutex m_;
+  Graph graph_;
+  OnEvent on_event_;
+};
+
+}  // namespace ecoflight::tools

@@ -1,0 +1,248 @@
+// ecoflight-topics and ecoflight-echo against the real services (issue 10 §1, docs/tooling.md):
+// a real-time cruise co-simulation, the trajectory service, and an empty domain, each on a
+// test-unique DDS domain and topic prefix. The tests wait on DDS events (ecoflight-status --wait
+// on the services' heartbeats, the tools' own discovery), never on bare sleeps; every child has
+// a timeout.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "child_process.hpp"
+#include "text.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Child = ecoflight::test_support::Process;
+using ecoflight::test_support::read_file;
+using ecoflight::test_support::tail;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) out.push_back(l);
+  return out;
+}
+
+struct ToolRun {
+  int code = -1;
+  std::string out, err;
+};
+
+class ToolsMp : public ::testing::Test {
+ public:
+  void SetUp() override {
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    domain_ = 140 + static_cast<int>(::getpid() % 20);
+    prefix_ = "tools" + std::to_string(::getpid()) + "_" + name + "/";
+    dir_ = fs::path(ECOFLIGHT_TOOLS_WORK_DIR) / (name + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    env_ = {{"ECOFLIGHT_DOMAIN_ID", std::to_string(domain_)}, {"ECOFLIGHT_TOPIC_PREFIX", prefix_}, {"ECOFLIGHT_VEHICLE_ID", "1"}};
+    std::cout << "[ domain " << domain_ << ", prefix '" << prefix_ << "', logs in " << dir_ << " ]" << std::endl;
+  }
+  /// Runs a tool to its end (at most timeout_s): stdout and stderr apart.
+  ToolRun tool(const std::string& exe, const std::vector<std::string>& args, const std::string& tag, double timeout_s = 30) {
+    std::vector<std::string> argv{exe};
+    argv.insert(argv.end(), args.begin(), args.end());
+    Child c(tag, argv, env_, dir_ / (tag + ".out"), dir_ / (tag + ".err"));
+    const auto code = c.wait_for(timeout_s);
+    c.kill_and_reap();
+    return ToolRun{code ? *code : -1, c.log(), c.err_log()};
+  }
+  std::unique_ptr<Child> service(const std::string& exe, const std::string& name, const fs::path& config) {
+    return std::make_unique<Child>(name, std::vector<std::string>{exe, "-c", config.string()}, env_, dir_ / (name + ".log"));
+  }
+  /// Waits on the services' heartbeats (DDS): every named one up.
+  void wait_up(const std::string& services) {
+    const ToolRun r = tool(ECOFLIGHT_STATUS_BIN, {"--wait", services, "--timeout", "30", "-q"}, "status_wait", 40);
+    ASSERT_EQ(r.code, 0) << "not up within 30 s: " << services << "\n" << r.out << r.err;
+  }
+
+  int domain_ = 0;
+  std::string prefix_;
+  fs::path dir_;
+  std::map<std::string, std::string> env_;
+};
+
+/// The Fig. 7 cruise in real time, long enough for the checks (the test stops it).
+fs::path realtime_cruise_config(const fs::path& dir) {
+  std::string text = read_file(ECOFLIGHT_FIG7_CONFIG);
+  text = ecoflight::test_support::set_yaml(text, "time_mode", "realtime");
+  text = ecoflight::test_support::set_yaml(text, "duration_s", "120");
+  text = ecoflight::test_support::set_yaml(text, "startup_min_plant_readers", "1");
+  const fs::path p = dir / "config.yaml";
+  std::ofstream(p) << text;
+  return p;
+}
+
+}  // namespace
+
+TEST_F(ToolsMp, TopicsAndEchoShowARunningCosimFromDiscovery) {
+  const fs::path cfg = realtime_cruise_config(dir_);
+  auto monitor = service(ECOFLIGHT_MONITOR_BIN, "energy_monitor", cfg);
+  auto regulator = service(ECOFLIGHT_REGULATOR_BIN, "cruise_regulator", cfg);
+  auto plant = service(ECOFLIGHT_PLANT_BIN, "plant", cfg);
+  ASSERT_NO_FATAL_FAILURE(wait_up("plant,energy_monitor,cruise_regulator"));
+
+  {  // ecoflight-topics: what discovery announces, by participant name, with QoS
+    const ToolRun r = tool(ECOFLIGHT_TOPICS_BIN, {"--format", "json", "--timeout", "5"}, "topics_json");
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    std::map<std::string, json> by_topic;
+    for (const auto& l : lines_of(r.out)) {
+      const json j = json::parse(l);
+      by_topic[j["topic"]] = j;
+    }
+    const auto topic = [&](const std::string& suffix) -> const json& {
+      static const json none;
+      const auto it = by_topic.find(prefix_ + suffix);
+      return it == by_topic.end() ? none : it->second;
+    };
+    const auto participants = [](const json& list) {
+      std::vector<std::string> v;
+      for (const auto& e : list) v.push_back(e["participant"]);
+      std::sort(v.begin(), v.end());
+      return v;
+    };
+    const json& ps = topic("ecoflight/plant/state");
+    ASSERT_FALSE(ps.is_null()) << r.out;
+    EXPECT_EQ(ps["types"], json({"ecoflight::PlantState"}));
+    EXPECT_EQ(participants(ps["writers"]), std::vector<std::string>{"ecoflight-plant"});
+    EXPECT_EQ(participants(ps["readers"]), std::vector<std::string>{"ecoflight-energy_monitor"});
+    EXPECT_EQ(ps["writers"][0]["reliable"], false);  // telemetry: best effort
+    const json& cmd = topic("ecoflight/cmd/airspeed");
+    ASSERT_FALSE(cmd.is_null()) << r.out;
+    EXPECT_EQ(participants(cmd["writers"]), std::vector<std::string>{"ecoflight-cruise_regulator"});
+    EXPECT_EQ(cmd["writers"][0]["reliable"], true);
+    const json& st = topic("ecoflight/status");
+    ASSERT_FALSE(st.is_null()) << r.out;
+    EXPECT_EQ(participants(st["writers"]),
+              (std::vector<std::string>{"ecoflight-cruise_regulator", "ecoflight-energy_monitor", "ecoflight-plant"}));
+    EXPECT_EQ(st["writers"][0]["transient_local"], true);
+    EXPECT_FALSE(topic("ecoflight/energy/state").is_null());
+    for (const auto& [name, j] : by_topic) EXPECT_EQ(name.rfind(prefix_, 0), 0u) << "another prefix listed: " << name;
+    std::cout << "ecoflight-topics: " << by_topic.size() << " topics" << std::endl;
+  }
+  {  // JSON lines with the IDL's field names, steps in order
+    const ToolRun r = tool(ECOFLIGHT_ECHO_BIN, {"plant/state", "-n", "20"}, "echo_plant");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto lines = lines_of(r.out);
+    ASSERT_EQ(lines.size(), 20u) << r.out;
+    std::uint64_t last = 0;
+    for (const auto& l : lines) {
+      const json j = json::parse(l);
+      EXPECT_EQ(j["vehicle_id"], 1);
+      EXPECT_EQ(j["x"].size(), 16u);
+      EXPECT_EQ(j["mode"], "FLIGHT_MODE_CRUISE");
+      const std::uint64_t step = j["step"];
+      EXPECT_GT(step, last);
+      EXPECT_EQ(j["sim_time_ns"].get<std::int64_t>(), static_cast<std::int64_t>(step) * 10'000'000);
+      last = step;
+    }
+    EXPECT_NE(r.err.find("best effort, volatile reader, 1 writer"), std::string::npos) << r.err;
+  }
+  {  // CSV: a header from the IDL, then rows with as many cells
+    const ToolRun r = tool(ECOFLIGHT_ECHO_BIN, {"ecoflight/energy/state", "--format", "csv", "-n", "5"}, "echo_energy_csv");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto lines = lines_of(r.out);
+    ASSERT_EQ(lines.size(), 6u) << r.out;
+    EXPECT_EQ(lines[0].rfind("vehicle_id,sim_time_ns,step,mode,phase,airspeed_mps,motor_power_eq28_W[0],", 0), 0u) << lines[0];
+    const auto cells = [](const std::string& s) { return std::count(s.begin(), s.end(), ',') + 1; };
+    for (std::size_t i = 1; i < lines.size(); ++i) EXPECT_EQ(cells(lines[i]), cells(lines[0])) << lines[i];
+  }
+  {  // --rate: at most 4 per second, so the commands printed are >= 0.25 s apart in real time
+    const ToolRun r = tool(ECOFLIGHT_ECHO_BIN, {prefix_ + "ecoflight/cmd/airspeed", "--rate", "4", "-n", "3"}, "echo_rate");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto lines = lines_of(r.out);
+    ASSERT_EQ(lines.size(), 3u) << r.out;
+    for (std::size_t i = 1; i < lines.size(); ++i) {
+      const double dt = 1e-9 * static_cast<double>(json::parse(lines[i])["sim_time_ns"].get<std::int64_t>() -
+                                                   json::parse(lines[i - 1])["sim_time_ns"].get<std::int64_t>());
+      EXPECT_GE(dt, 0.2) << "the regulator commands every 0.05 s; --rate 4 printed two " << dt << " s apart";
+    }
+  }
+  {  // --vehicle filters: nothing for vehicle 2 within --timeout is exit 5, saying so
+    // (--timeout covers discovery too, which can wait for the services' next announcement, 3 s.)
+    const ToolRun r = tool(ECOFLIGHT_ECHO_BIN, {"status", "--vehicle", "2", "--timeout", "6"}, "echo_vehicle2");
+    EXPECT_EQ(r.code, 5) << r.out << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_NE(r.err.find("no sample on '" + prefix_ + "ecoflight/status' within 6 s ("), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("matched; vehicle 2)"), std::string::npos) << r.err;
+  }
+  {  // --watch -v: the text listing with every endpoint, then the plant's endpoints leaving when it stops
+    Child w("topics_watch", {ECOFLIGHT_TOPICS_BIN, "--watch", "-v", "--timeout", "5"}, env_, dir_ / "topics_watch.out",
+            dir_ / "topics_watch.err");
+    const auto wait_output = [&](const std::string& needle, double timeout_s) {
+      const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+      while (Clock::now() < until) {
+        if (w.log().find(needle) != std::string::npos) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      return false;
+    };
+    ASSERT_TRUE(wait_output(prefix_ + "ecoflight/plant/state [ecoflight::PlantState]  1 writer, 1 reader\n    writer ecoflight-plant", 20))
+        << w.log() << w.err_log();
+    plant->signal(SIGTERM);
+    EXPECT_TRUE(wait_output("- writer " + prefix_ + "ecoflight/plant/state [ecoflight::PlantState] ecoflight-plant", 20)) << w.log();
+    w.signal(SIGINT);
+    const auto code = w.wait_for(10);
+    EXPECT_TRUE(code && *code == 0) << w.err_log();
+  }
+  for (auto* c : {plant.get(), monitor.get(), regulator.get()}) {
+    c->signal(SIGTERM);
+    EXPECT_TRUE(c->wait_for(20)) << c->name() << " did not stop:\n" << tail(c->log());
+  }
+}
+
+TEST_F(ToolsMp, EchoStartedAfterTheReplyStillGetsTheLatchedTrajectoryReply) {
+  // The reply is transient local: an echo that matches the writer's durability gets it late.
+  const fs::path cfg = dir_ / "config.yaml";
+  std::ofstream(cfg) << "version: 1\n";
+  auto svc = service(ECOFLIGHT_OPTIMIZER_BIN, "trajectory_optimizer", cfg);
+  ASSERT_NO_FATAL_FAILURE(wait_up("trajectory_optimizer"));
+  const ToolRun c = tool(ECOFLIGHT_PLAN_CLIENT_BIN, {"landing", "--request-id", "4242", "--timeout", "120", "-q"}, "plan_client", 150);
+  ASSERT_EQ(c.code, 0) << c.out << c.err;
+  const ToolRun r = tool(ECOFLIGHT_ECHO_BIN, {"trajectory/reply", "-n", "1", "--timeout", "15"}, "echo_reply");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto lines = lines_of(r.out);
+  ASSERT_EQ(lines.size(), 1u);
+  const json j = json::parse(lines[0]);
+  EXPECT_EQ(j["request_id"], 4242);
+  EXPECT_EQ(j["status"], "TRAJECTORY_OK");
+  EXPECT_EQ(j["states"].size(), 500u);  // the paper's N = 500 (optimizer.nodes default)
+  EXPECT_EQ(j["controls"].size(), 500u);
+  EXPECT_EQ(j["node_times_s"].size(), 500u);
+  EXPECT_GT(j["energy_J"].get<double>(), 20e3);
+  EXPECT_NE(r.err.find("reliable, transient local reader"), std::string::npos) << r.err;
+  std::cout << "late echo of the 500-node reply: " << lines[0].size() << " bytes of JSON, energy " << j["energy_J"].get<double>()
+            << " J" << std::endl;
+  svc->signal(SIGTERM);
+  EXPECT_TRUE(svc->wait_for(20));
+}
+
+TEST_F(ToolsMp, NothingOnTheDomainIsExit5WithAMessage) {
+  const ToolRun t = tool(ECOFLIGHT_TOPICS_BIN, {"--timeout", "1"}, "topics_empty");
+  EXPECT_EQ(t.code, 5) << t.out << t.err;
+  EXPECT_NE(t.err.find("no ecoflight topic with prefix '" + prefix_ + "' on domain " + std::to_string(domain_) + " within 1 s"),
+            std::string::npos)
+      << t.err;
+  const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"plant/state", "--timeout", "1"}, "echo_empty");
+  EXPECT_EQ(e.code, 5) << e.out << e.err;
+  EXPECT_NE(e.err.find("no writer of '" + prefix_ + "ecoflight/plant/state' on domain " + std::to_string(domain_) + " within 1 s"),
+            std::string::npos)
+      << e.err;
+  const ToolRun u = tool(ECOFLIGHT_ECHO_BIN, {"plant/state", "--format", "xml"}, "echo_usage");
+  EXPECT_EQ(u.code, 2) << u.err;
+}

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Wireshark (issue 10 §3, docs/tooling.md): tshark captures a lockstep Fig. 7 cruise on the
+# loopback interface, with every service on the UDP-only profile (shared memory is invisible to a
+# capture), and its RTPS dissector finds our topics by name from discovery and the DATA
+# submessages on them, at least one per recorded sample.
+#   usage: tshark_capture.sh SOURCE_DIR BUILD_DIR
+# Exit 77 (skipped) when tshark is not installed; .ci/run installs it.
+set -euo pipefail
+ROOT=$1
+BUILD=$2
+command -v tshark >/dev/null || { echo "tshark_capture: tshark is not installed (apt-get install tshark): skipped"; exit 77; }
+
+out=$BUILD/tests/tools/runs/tshark-$$
+rm -rf "$out"
+mkdir -p "$out"
+domain=$((100 + $$ % 20))
+prefix="tshark$$/"
+# RTPS ports of this domain: 7400 + 250 * domain + [0, 250) (discovery and user, multicast and unicast).
+lo=$((7400 + 250 * domain))
+hi=$((lo + 249))
+tshark -i lo -f "udp portrange $lo-$hi" -w "$out/run.pcapng" > "$out/tshark.out" 2> "$out/tshark.err" &
+tpid=$!
+cleanup() { kill "$tpid" 2>/dev/null || true; }
+trap cleanup EXIT
+# Synchronise on tshark itself: it says when the capture is running.
+for _ in $(seq 200); do
+  grep -q "Capturing on" "$out/tshark.err" 2>/dev/null && break
+  kill -0 "$tpid" 2>/dev/null || { echo "tshark_capture: tshark exited:"; cat "$out/tshark.err"; exit 1; }
+  sleep 0.05
+done
+grep -q "Capturing on" "$out/tshark.err" || { echo "tshark_capture: no capture within 10 s:"; cat "$out/tshark.err"; exit 1; }
+
+ECOFLIGHT_DOMAIN_ID=$domain ECOFLIGHT_TOPIC_PREFIX=$prefix FASTRTPS_DEFAULT_PROFILES_FILE=$ROOT/deploy/containers/fastdds-udp.xml \
+  timeout 120 "$ROOT/scripts/cruise.sh" 5 "$out/run" "$BUILD" > "$out/cruise.out" 2>&1 ||
+  { echo "tshark_capture: the cruise failed:"; cat "$out/cruise.out"; exit 1; }
+kill -INT "$tpid"
+wait "$tpid" || true
+trap - EXIT
+
+fail=0
+# 1. Topics by name from discovery: the DATA(w) announcements (builtin publications writer, entity 0x000003c2).
+tshark -r "$out/run.pcapng" -Y 'rtps.sm.id == 0x15 && rtps.sm.wrEntityId == 0x000003c2' -T fields -e rtps.param.topicName 2>/dev/null |
+  tr ',' '\n' | sort -u > "$out/announced_topics.txt"
+for t in plant/state energy/state cmd/airspeed status plant/resume/energy_monitor plant/resume/cruise_regulator; do
+  grep -qx "${prefix}ecoflight/$t" "$out/announced_topics.txt" || { echo "FAIL: no DATA(w) announcing ${prefix}ecoflight/$t"; fail=1; }
+done
+# 2. The samples: DATA submessages from user writers (entity kind 0x02, a keyed user writer), each
+#    shown with its topic name, which Wireshark takes from the discovery data it dissected.
+tshark -r "$out/run.pcapng" -Y 'rtps.sm.id == 0x15 && rtps.sm.wrEntityId.entityKind == 0x02' -T fields -e rtps.param.topicName 2>/dev/null |
+  tr ',' '\n' | grep -v '^$' | sort | uniq -c | awk '{print $2, $1}' > "$out/data_per_topic.txt"
+count() { awk -v t="${prefix}ecoflight/$1" '$1 == t {print $2}' "$out/data_per_topic.txt"; }
+for pair in plant/state:plant_state.csv energy/state:energy_state.csv cmd/airspeed:airspeed_command.csv; do
+  t=${pair%%:*}
+  f=${pair#*:}
+  n=$(count "$t")
+  r=$(($(wc -l < "$out/run/$f") - 1))
+  if [ -z "$n" ] || [ "$n" -lt "$r" ]; then
+    echo "FAIL: ${prefix}ecoflight/$t: ${n:-0} DATA submessages in the capture, fewer than the $r samples the recorder wrote"
+    fail=1
+  else
+    echo "ok: ${prefix}ecoflight/$t: $n DATA submessages for $r recorded samples"
+  fi
+done
+status=$(count status)
+[ -n "$status" ] && [ "$status" -ge 3 ] || { echo "FAIL: ${status:-0} ServiceStatus DATA submessages"; fail=1; }
+frames=$(tshark -r "$out/run.pcapng" -Y rtps 2>/dev/null | wc -l)
+echo "capture: $frames RTPS frames, $(stat -c %s "$out/run.pcapng") bytes, $(wc -l < "$out/announced_topics.txt") topics announced; $out"
+exit $fail
