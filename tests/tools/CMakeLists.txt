@@ -11,10 +11,16 @@ gtest_discover_tests(ecoflight_tools_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEO
 if(TARGET ecoflight-echo)
   add_executable(ecoflight_tools_multiprocess_tests test_tools_multiprocess.cpp)
   target_link_libraries(ecoflight_tools_multiprocess_tests PRIVATE nlohmann_json::nlohmann_json ecoflight_strict_gtest_main ecoflight_warnings)
-  add_dependencies(ecoflight_tools_multiprocess_tests ecoflight-topics ecoflight-echo ecoflight-status ecoflight-plant ecoflight-energy-monitor
+  # The Cyclone DDS 0.10 side (tests/cosim generates its idlc types, ecoflight_cyclone_types).
+  find_package(CycloneDDS REQUIRED)
+  enable_language(C)
+  add_executable(ecoflight_cyclone_peer cyclone_peer.c)
+  target_link_libraries(ecoflight_cyclone_peer PRIVATE ecoflight_cyclone_types CycloneDDS::ddsc m)
+  add_dependencies(ecoflight_tools_multiprocess_tests ecoflight_cyclone_peer ecoflight-topics ecoflight-echo ecoflight-status ecoflight-plant ecoflight-energy-monitor
                    ecoflight-cruise-regulator ecoflight-trajectory-optimizer ecoflight-plan-client)
   target_compile_definitions(ecoflight_tools_multiprocess_tests PRIVATE
     ECOFLIGHT_TOPICS_BIN="$<TARGET_FILE:ecoflight-topics>"
+    ECOFLIGHT_CYCLONE_PEER_BIN="$<TARGET_FILE:ecoflight_cyclone_peer>"
     ECOFLIGHT_ECHO_BIN="$<TARGET_FILE:ecoflight-echo>"
     ECOFLIGHT_STATUS_BIN="$<TARGET_FILE:ecoflight-status>"
     ECOFLIGHT_PLANT_BIN="$<TARGET_FILE:ecoflight-plant>"
@@ -27,7 +33,9 @@ if(TARGET ecoflight-echo)
   ecoflight_gtest_cases(ecoflight_tools_multiprocess_tests ToolsMp 240 "tools;multiprocess"
                         tools_cosim:TopicsAndEchoShowARunningCosimFromDiscovery
                         tools_late_reply:EchoStartedAfterTheReplyStillGetsTheLatchedTrajectoryReply
-                        tools_nothing:NothingOnTheDomainIsExit5WithAMessage)
+                        tools_nothing:NothingOnTheDomainIsExit5WithAMessage
+                        interop_cyclone_request_reply:ACycloneRequestIsAnsweredAndTheCycloneReaderGetsTheWhole500NodeReply
+                        interop_cyclone_mode:ACycloneModeCommandSwitchesThePlant)
 endif()
 
 # Wireshark: a capture of a UDP-only cruise dissected by tshark (skipped, 77, without tshark).

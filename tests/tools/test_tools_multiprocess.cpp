@@ -246,3 +246,83 @@ TEST_F(ToolsMp, NothingOnTheDomainIsExit5WithAMessage) {
   const ToolRun u = tool(ECOFLIGHT_ECHO_BIN, {"plant/state", "--format", "xml"}, "echo_usage");
   EXPECT_EQ(u.code, 2) << u.err;
 }
+
+namespace {
+/// "key value..." lines of cyclone_peer's output.
+std::map<std::string, std::string> key_values(const std::string& text) {
+  std::map<std::string, std::string> kv;
+  for (const auto& l : lines_of(text)) {
+    const auto sp = l.find(' ');
+    if (sp != std::string::npos) kv[l.substr(0, sp)] = l.substr(sp + 1);
+  }
+  return kv;
+}
+std::vector<double> doubles(const std::string& s) {
+  std::vector<double> v;
+  std::istringstream in(s);
+  for (double d; in >> d;) v.push_back(d);
+  return v;
+}
+}  // namespace
+
+TEST_F(ToolsMp, ACycloneRequestIsAnsweredAndTheCycloneReaderGetsTheWhole500NodeReply) {
+  // Another vendor on the request/reply pair: Cyclone DDS writes the paper's landing request and
+  // reads the ~84 KB fragmented reply. The same reply read by Fast DDS (ecoflight-echo) is equal to
+  // the last bit, and a Fast DDS client's request for the same problem gets the same solution.
+  const fs::path cfg = dir_ / "config.yaml";
+  std::ofstream(cfg) << "version: 1\n";
+  auto svc = service(ECOFLIGHT_OPTIMIZER_BIN, "trajectory_optimizer", cfg);
+  ASSERT_NO_FATAL_FAILURE(wait_up("trajectory_optimizer"));
+  const ToolRun c = tool(ECOFLIGHT_CYCLONE_PEER_BIN, {"request", std::to_string(domain_), prefix_, "7001", "120"}, "cyclone_request", 150);
+  ASSERT_EQ(c.code, 0) << c.out << c.err << "\nservice:\n" << tail(svc->log());
+  auto kv = key_values(c.out);
+  EXPECT_EQ(kv["status"], "0") << c.out;  // TRAJECTORY_OK
+  EXPECT_GE(std::stoi(kv["accepted"]), 1) << "no TrajectoryAccepted reached the Cyclone reader:\n" << c.out;
+  EXPECT_EQ(kv["states"], "500");
+  EXPECT_EQ(kv["controls"], "500");
+  EXPECT_EQ(kv["node_times"], "500");
+  EXPECT_EQ(std::stod(kv["last_time_s"]), 22.0);
+  const double energy = std::stod(kv["energy_J"]);
+  const auto last = doubles(kv["last_state"]);
+  ASSERT_EQ(last.size(), 16u) << c.out;
+  EXPECT_NEAR(last[0], 6070.21, 1e-6);  // on the pad
+  EXPECT_NEAR(last[2], 0.0, 1e-6);
+
+  const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"trajectory/reply", "-n", "1", "--timeout", "15"}, "echo_reply");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json j = json::parse(lines_of(e.out).at(0));
+  EXPECT_EQ(j["request_id"], 7001);
+  EXPECT_EQ(j["energy_J"].get<double>(), energy) << "Fast DDS and Cyclone decode the same sample differently";
+  for (std::size_t i = 0; i < 16; ++i) EXPECT_EQ(j["states"][499][i].get<double>(), last[i]) << "state " << i;
+
+  const ToolRun f = tool(ECOFLIGHT_PLAN_CLIENT_BIN, {"landing", "--request-id", "7002", "--timeout", "120", "-q"}, "plan_client", 150);
+  ASSERT_EQ(f.code, 0) << f.out << f.err;
+  const auto fkv = key_values(f.out);  // "energy_J: 32270.97..."
+  const auto it = fkv.find("energy_J:");
+  ASSERT_NE(it, fkv.end()) << f.out;
+  EXPECT_NEAR(std::stod(it->second), energy, 1e-9 * energy);
+  std::cout << "Cyclone request 7001: " << kv["states"] << " nodes, " << kv["energy_J"] << " J, sent " << kv["sent"] << " time(s), accepted " << kv["accepted"]
+            << "; Fast DDS client 7002: " << it->second << " J" << std::endl;
+  svc->signal(SIGTERM);
+  EXPECT_TRUE(svc->wait_for(20));
+}
+
+TEST_F(ToolsMp, ACycloneModeCommandSwitchesThePlant) {
+  // Cyclone DDS commands the Fast DDS plant: cruise -> hold (FLIGHT_MODE_HOLD = 0).
+  const fs::path cfg = realtime_cruise_config(dir_);
+  auto monitor = service(ECOFLIGHT_MONITOR_BIN, "energy_monitor", cfg);
+  auto regulator = service(ECOFLIGHT_REGULATOR_BIN, "cruise_regulator", cfg);
+  auto plant = service(ECOFLIGHT_PLANT_BIN, "plant", cfg);
+  ASSERT_NO_FATAL_FAILURE(wait_up("plant,energy_monitor,cruise_regulator"));
+  const ToolRun c = tool(ECOFLIGHT_CYCLONE_PEER_BIN, {"mode", std::to_string(domain_), prefix_, "0", "30"}, "cyclone_mode", 40);
+  ASSERT_EQ(c.code, 0) << c.out << c.err << "\nplant:\n" << tail(plant->log());
+  EXPECT_NE(c.out.find("mode 1 -> 0 at step"), std::string::npos) << c.out;  // from cruise (1)
+  const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"plant/state", "-n", "1"}, "echo_plant");
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_EQ(json::parse(lines_of(e.out).at(0))["mode"], "FLIGHT_MODE_HOLD") << e.out;
+  std::cout << "Cyclone ModeCommand: " << c.out;
+  for (auto* p : {plant.get(), monitor.get(), regulator.get()}) {
+    p->signal(SIGTERM);
+    EXPECT_TRUE(p->wait_for(20)) << p->name();
+  }
+}
