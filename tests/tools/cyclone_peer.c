@@ -45,6 +45,19 @@ static int reader_matched(dds_entity_t r) {
   return dds_get_subscription_matched_status(r, &st) == DDS_RETCODE_OK && st.current_count > 0;
 }
 
+/* Takes every TrajectoryAccepted waiting and counts those of request `id`. */
+static int take_accepted(dds_entity_t a, uint64_t id) {
+  int n = 0;
+  void* samples[1] = {NULL};
+  dds_sample_info_t info[1];
+  while (dds_take(a, samples, info, 1, 1) > 0) {
+    const ecoflight_TrajectoryAccepted* acc = samples[0];
+    if (info[0].valid_data && acc->request_id == id) ++n;
+    dds_return_loan(a, samples, 1);
+  }
+  return n;
+}
+
 static int request(dds_entity_t pp, const char* prefix, uint64_t id, dds_time_t deadline) {
   dds_qos_t* wq = reliable_qos(0, 16);
   dds_qos_t* rq = reliable_qos(1, 32);
@@ -84,24 +97,14 @@ static int request(dds_entity_t pp, const char* prefix, uint64_t id, dds_time_t 
     }
     void* samples[1] = {NULL};
     dds_sample_info_t info[1];
-    while (dds_take(a, samples, info, 1, 1) > 0) {
-      const ecoflight_TrajectoryAccepted* acc = samples[0];
-      if (info[0].valid_data && acc->request_id == id) ++accepted;
-      dds_return_loan(a, samples, 1);
-    }
+    accepted += take_accepted(a, id);
     while (dds_take(r, samples, info, 1, 1) > 0) {
       const ecoflight_TrajectoryReply* rep = samples[0];
       if (info[0].valid_data && rep->request_id == id) {
         const uint32_t n = rep->states._length;
         /* The acknowledgement precedes the reply on another topic: take what has come. */
         dds_sleepfor(DDS_MSECS(100));
-        void* acks[1] = {NULL};
-        dds_sample_info_t ack_info[1];
-        while (dds_take(a, acks, ack_info, 1, 1) > 0) {
-          const ecoflight_TrajectoryAccepted* acc = acks[0];
-          if (ack_info[0].valid_data && acc->request_id == id) ++accepted;
-          dds_return_loan(a, acks, 1);
-        }
+        accepted += take_accepted(a, id);
         printf("accepted %d\n", accepted);
         printf("request_id %llu\nsent %d\nstatus %d\nreason %s\nenergy_J %.17g\niterations %u\nnode_times %u\nstates %u\ncontrols %u\n",
                (unsigned long long)rep->request_id, sent, (int)rep->status, rep->reason ? rep->reason : "", rep->energy_J, rep->iterations,

@@ -65,6 +65,19 @@ class ToolsMp : public ::testing::Test {
   std::unique_ptr<Child> service(const std::string& exe, const std::string& name, const fs::path& config) {
     return std::make_unique<Child>(name, std::vector<std::string>{exe, "-c", config.string()}, env_, dir_ / (name + ".log"));
   }
+  /// The Fig. 7 cruise in real time (plant, monitor, regulator), up (their heartbeats say so).
+  struct Cruise {
+    std::unique_ptr<Child> monitor, regulator, plant;
+    ~Cruise() {
+      for (auto* c : {plant.get(), monitor.get(), regulator.get()})
+        if (c) c->signal(SIGTERM);
+      for (auto* c : {plant.get(), monitor.get(), regulator.get()})
+        if (c) {
+          EXPECT_TRUE(c->wait_for(20)) << c->name() << " did not stop:\n" << tail(c->log());
+        }
+    }
+  };
+  void start_cruise(Cruise& c);
   /// Waits on the services' heartbeats (DDS): every named one up.
   void wait_up(const std::string& services) {
     const ToolRun r = tool(ECOFLIGHT_STATUS_BIN, {"--wait", services, "--timeout", "30", "-q"}, "status_wait", 40);
@@ -90,12 +103,18 @@ fs::path realtime_cruise_config(const fs::path& dir) {
 
 }  // namespace
 
-TEST_F(ToolsMp, TopicsAndEchoShowARunningCosimFromDiscovery) {
+void ToolsMp::start_cruise(Cruise& c) {
   const fs::path cfg = realtime_cruise_config(dir_);
-  auto monitor = service(ECOFLIGHT_MONITOR_BIN, "energy_monitor", cfg);
-  auto regulator = service(ECOFLIGHT_REGULATOR_BIN, "cruise_regulator", cfg);
-  auto plant = service(ECOFLIGHT_PLANT_BIN, "plant", cfg);
+  c.monitor = service(ECOFLIGHT_MONITOR_BIN, "energy_monitor", cfg);
+  c.regulator = service(ECOFLIGHT_REGULATOR_BIN, "cruise_regulator", cfg);
+  c.plant = service(ECOFLIGHT_PLANT_BIN, "plant", cfg);
   ASSERT_NO_FATAL_FAILURE(wait_up("plant,energy_monitor,cruise_regulator"));
+}
+
+TEST_F(ToolsMp, TopicsAndEchoShowARunningCosimFromDiscovery) {
+  Cruise cruise;
+  ASSERT_NO_FATAL_FAILURE(start_cruise(cruise));
+  auto& plant = cruise.plant;
 
   {  // ecoflight-topics: what discovery announces, by participant name, with QoS
     const ToolRun r = tool(ECOFLIGHT_TOPICS_BIN, {"--format", "json", "--timeout", "5"}, "topics_json");
@@ -199,10 +218,6 @@ TEST_F(ToolsMp, TopicsAndEchoShowARunningCosimFromDiscovery) {
     w.signal(SIGINT);
     const auto code = w.wait_for(10);
     EXPECT_TRUE(code && *code == 0) << w.err_log();
-  }
-  for (auto* c : {plant.get(), monitor.get(), regulator.get()}) {
-    c->signal(SIGTERM);
-    EXPECT_TRUE(c->wait_for(20)) << c->name() << " did not stop:\n" << tail(c->log());
   }
 }
 
@@ -309,11 +324,9 @@ TEST_F(ToolsMp, ACycloneRequestIsAnsweredAndTheCycloneReaderGetsTheWhole500NodeR
 
 TEST_F(ToolsMp, ACycloneModeCommandSwitchesThePlant) {
   // Cyclone DDS commands the Fast DDS plant: cruise -> hold (FLIGHT_MODE_HOLD = 0).
-  const fs::path cfg = realtime_cruise_config(dir_);
-  auto monitor = service(ECOFLIGHT_MONITOR_BIN, "energy_monitor", cfg);
-  auto regulator = service(ECOFLIGHT_REGULATOR_BIN, "cruise_regulator", cfg);
-  auto plant = service(ECOFLIGHT_PLANT_BIN, "plant", cfg);
-  ASSERT_NO_FATAL_FAILURE(wait_up("plant,energy_monitor,cruise_regulator"));
+  Cruise cruise;
+  ASSERT_NO_FATAL_FAILURE(start_cruise(cruise));
+  auto& plant = cruise.plant;
   const ToolRun c = tool(ECOFLIGHT_CYCLONE_PEER_BIN, {"mode", std::to_string(domain_), prefix_, "0", "30"}, "cyclone_mode", 40);
   ASSERT_EQ(c.code, 0) << c.out << c.err << "\nplant:\n" << tail(plant->log());
   EXPECT_NE(c.out.find("mode 1 -> 0 at step"), std::string::npos) << c.out;  // from cruise (1)
@@ -321,8 +334,4 @@ TEST_F(ToolsMp, ACycloneModeCommandSwitchesThePlant) {
   ASSERT_EQ(e.code, 0) << e.err;
   EXPECT_EQ(json::parse(lines_of(e.out).at(0))["mode"], "FLIGHT_MODE_HOLD") << e.out;
   std::cout << "Cyclone ModeCommand: " << c.out;
-  for (auto* p : {plant.get(), monitor.get(), regulator.get()}) {
-    p->signal(SIGTERM);
-    EXPECT_TRUE(p->wait_for(20)) << p->name();
-  }
 }
