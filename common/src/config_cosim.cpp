@@ -51,6 +51,9 @@ void add_cosim(SchemaBuilder& b) {
            "Reliable writers: delay before re-sending what an ACKNACK asks for (Fast DDS default 0.005)");
   b.number("dds.heartbeat_response_delay_s", EF_FIELD(cosim.dds.heartbeat_response_delay_s), non_negative, "s",
            "Reliable readers: delay before answering a HEARTBEAT with an ACKNACK (Fast DDS default 0.005)");
+  b.boolean("dds.type_information", EF_FIELD(cosim.dds.type_information),
+            "Announce XTypes type information in discovery: on for Fast DDS-only tooling, off for mixed vendors (Cyclone DDS 0.10 "
+            "rejects it) (env ECOFLIGHT_DDS_TYPE_INFORMATION = 0 or 1 overrides)");
   b.choice("dds.log_level", EF_FIELD(cosim.dds.log_level), {"trace", "debug", "info", "warn", "error", "off"},
            "Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)");
   // plant

@@ -76,6 +76,7 @@ dds:
   reliable_heartbeat_period_s: 0.1  # [s] Reliable writers (commands, plans, statuses): RTPS HEARTBEAT period while a sample is unacknowledged; a reader asks for a lost sample only after the next one, so this bounds the repair of a loss
   nack_response_delay_s: 0.005  # [s] Reliable writers: delay before re-sending what an ACKNACK asks for (Fast DDS default 0.005)
   heartbeat_response_delay_s: 0.005  # [s] Reliable readers: delay before answering a HEARTBEAT with an ACKNACK (Fast DDS default 0.005)
+  type_information: false  # [-] Announce XTypes type information in discovery: on for Fast DDS-only tooling, off for mixed vendors (Cyclone DDS 0.10 rejects it) (env ECOFLIGHT_DDS_TYPE_INFORMATION = 0 or 1 overrides)
   log_level: info  # [-] Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)
 plant:
   initial_mode: cruise  # [-] Flight mode at start (idle: on the ground at the initial position, motors at rest)

@@ -67,6 +67,7 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
     using S = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
     const auto& d = info.info;
     Endpoint e = make(true, text(d.guid()), text(d.guid().guidPrefix), d.topicName().to_string(), d.typeName().to_string(), d.m_qos);
+    e.type_information = d.has_type_information() && d.type_information().assigned();
     endpoint_event(info.status == S::REMOVED_WRITER ? '-' : info.status == S::CHANGED_QOS_WRITER ? '~' : '+', std::move(e));
   }
 
@@ -74,6 +75,7 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
     using S = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
     const auto& d = info.info;
     Endpoint e = make(false, text(d.guid()), text(d.guid().guidPrefix), d.topicName().to_string(), d.typeName().to_string(), d.m_qos);
+    e.type_information = d.has_type_information() && d.type_information().assigned();
     endpoint_event(info.status == S::REMOVED_READER ? '-' : info.status == S::CHANGED_QOS_READER ? '~' : '+', std::move(e));
   }
 

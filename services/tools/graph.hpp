@@ -28,6 +28,7 @@ struct Endpoint {
   std::string topic;
   std::string type;
   EndpointQos qos;
+  bool type_information = false;  // announces XTypes TypeInformation (dds.type_information)
 };
 
 /// A topic and who uses it.

@@ -49,8 +49,9 @@ void print_table(const tools::Graph& g, const std::vector<tools::TopicInfo>& top
     if (!verbose) continue;
     for (const auto* list : {&t.writers, &t.readers})
       for (const auto* e : *list)
-        std::printf("    %s %-28s %s%s\n", e->is_writer ? "writer" : "reader", g.participant_name(e->participant_guid).c_str(),
-                    tools::describe(e->qos).c_str(), t.types.size() > 1 ? (" [" + e->type + "]").c_str() : "");
+        std::printf("    %s %-28s %s%s%s\n", e->is_writer ? "writer" : "reader", g.participant_name(e->participant_guid).c_str(),
+                    tools::describe(e->qos).c_str(), e->type_information ? ", type information" : "",
+                    t.types.size() > 1 ? (" [" + e->type + "]").c_str() : "");
   }
 }
 
@@ -65,7 +66,8 @@ void print_json(const tools::Graph& g, const std::vector<tools::TopicInfo>& topi
       for (const auto* e : *list) {
         out += std::string(first ? "" : ",") + "{\"participant\":\"" + json_escape(g.participant_name(e->participant_guid)) +
                "\",\"type\":\"" + json_escape(e->type) + "\",\"reliable\":" + (e->qos.reliable ? "true" : "false") +
-               ",\"transient_local\":" + (e->qos.transient_local ? "true" : "false") + "}";
+               ",\"transient_local\":" + (e->qos.transient_local ? "true" : "false") +
+               ",\"type_information\":" + (e->type_information ? "true" : "false") + "}";
         first = false;
       }
       out += "]";

@@ -78,6 +78,30 @@ TEST(DdsSettings, EnvironmentOverridesConfig) {
   EXPECT_EQ(plain.topic_prefix, "cfg/");
 }
 
+// Issue 10: XTypes type information is a deployment setting (off by default, for Cyclone DDS).
+TEST(DdsSettings, TypeInformationIsOffByDefaultAndSetByConfigOrEnvironment) {
+  DdsConfig d;
+  EXPECT_FALSE(dds::resolve_settings(d).type_information);
+  d.type_information = true;
+  EXPECT_TRUE(dds::resolve_settings(d).type_information);
+  EXPECT_TRUE(load_config_string("version: 1\ndds: {type_information: true}\n").cosim.dds.type_information);
+  ::setenv("ECOFLIGHT_DDS_TYPE_INFORMATION", "0", 1);
+  EXPECT_FALSE(dds::resolve_settings(d).type_information);
+  ::setenv("ECOFLIGHT_DDS_TYPE_INFORMATION", "1", 1);
+  d.type_information = false;
+  EXPECT_TRUE(dds::resolve_settings(d).type_information);
+  for (const char* bad : {"", "2", "yes", "true"}) {
+    ::setenv("ECOFLIGHT_DDS_TYPE_INFORMATION", bad, 1);
+    try {
+      dds::resolve_settings(d);
+      ADD_FAILURE() << "'" << bad << "' accepted";
+    } catch (const dds::DdsError& e) {
+      EXPECT_NE(std::string(e.what()).find("ECOFLIGHT_DDS_TYPE_INFORMATION"), std::string::npos) << e.what();
+    }
+  }
+  ::unsetenv("ECOFLIGHT_DDS_TYPE_INFORMATION");
+}
+
 // Issue 9: an ECOFLIGHT_* override that is set must be valid, empty included; the error names it.
 TEST(DdsSettings, EmptyOrMalformedEnvironmentValuesAreErrorsNamingTheVariable) {
   const DdsConfig d;

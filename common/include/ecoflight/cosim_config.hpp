@@ -42,6 +42,10 @@ struct DdsConfig {
   double reliable_heartbeat_period_s = 0.1;    // reliable writers' HEARTBEAT period (while samples are unacknowledged)
   double nack_response_delay_s = 0.005;        // reliable writers: delay before answering an ACKNACK (Fast DDS default)
   double heartbeat_response_delay_s = 0.005;   // reliable readers: delay before answering a HEARTBEAT (Fast DDS default)
+  // Announce XTypes type information (TypeInformation, TypeObject) in discovery: on for Fast
+  // DDS-only tooling that discovers types, off (default) for mixed vendors: Cyclone DDS 0.10
+  // rejects Fast DDS 2.9's (docs/tooling.md). Env ECOFLIGHT_DDS_TYPE_INFORMATION overrides.
+  bool type_information = false;
 };
 
 /// `plant.wind`: steady wind plus a seeded, reproducible train of discrete 1-cosine gusts.

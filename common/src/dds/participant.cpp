@@ -96,6 +96,8 @@ Settings resolve_settings(const DdsConfig& dds) {
   if (const char* p = std::getenv("ECOFLIGHT_TOPIC_PREFIX")) s.topic_prefix = p;  // empty: no prefix
   s.log_level = dds.log_level;
   s.reliable = ReliableTimes{dds.reliable_heartbeat_period_s, dds.nack_response_delay_s, dds.heartbeat_response_delay_s};
+  s.type_information = dds.type_information;
+  if (auto v = env_integer<int>("ECOFLIGHT_DDS_TYPE_INFORMATION", 0, 1)) s.type_information = *v == 1;
   if (const char* l = std::getenv("ECOFLIGHT_LOG_LEVEL")) {
     const std::string level = l;
     // The levels of the dds.log_level key (its schema checks the config's value).

@@ -55,6 +55,7 @@ struct Settings {
   int max_vehicles = 32;
   std::string log_level = "info";
   ReliableTimes reliable;
+  bool type_information = false;  // dds.type_information, env ECOFLIGHT_DDS_TYPE_INFORMATION
 };
 
 /// Applies the environment overrides to `dds`. A variable that is set must be valid: empty (except
@@ -197,8 +198,8 @@ class Participant {
   /// creates or finds the topic by its full name (the prefix included).
   eprosima::fastdds::dds::Topic* topic_of_type(const std::string& full_name, eprosima::fastdds::dds::TypeSupport type) {
     if (auto it = topics_.find(full_name); it != topics_.end()) return it->second;
-    type->auto_fill_type_information(false);
-    type->auto_fill_type_object(false);
+    type->auto_fill_type_information(settings_.type_information);
+    type->auto_fill_type_object(settings_.type_information);
     return make_topic(full_name, type);
   }
 
@@ -286,12 +287,10 @@ template <class PST>
 eprosima::fastdds::dds::Topic* Participant::topic(const std::string& suffix) {
   const std::string name = topic_name(suffix);
   if (auto it = topics_.find(name); it != topics_.end()) return it->second;
-  eprosima::fastdds::dds::TypeSupport type(new KeySafeType<PST>());
   // Cyclone DDS 0.10 rejects the TYPE_INFORMATION parameter Fast DDS 2.9 announces
-  // (docs/topics.md); without it both directions interoperate on XCDR1.
-  type->auto_fill_type_information(false);
-  type->auto_fill_type_object(false);
-  return make_topic(name, type);
+  // (docs/tooling.md); without it both directions interoperate on XCDR1. So it is announced only
+  // when dds.type_information says so.
+  return topic_of_type(name, eprosima::fastdds::dds::TypeSupport(new KeySafeType<PST>()));
 }
 
 template <class T>
