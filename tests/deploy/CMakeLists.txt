@@ -33,13 +33,15 @@ set_tests_properties(deploy.container_kube_play PROPERTIES
 # service's log must say it ran secured as itself. Same image, conditions and skip as above.
 add_test(NAME deploy.container_kube_play_secure
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_kube_play.sh ${ECOFLIGHT_SERVICES_BUILD_DIR} ${ECOFLIGHT_DEPLOY_WORK_DIR}/secure --secure)
+# Label `extended` (about 60 s): CI flies the unsecured kube play above and the secured mission
+# locally (security_mission); ECOFLIGHT_TEST_EXTENDED=1 scripts/test.sh runs this one too.
 set_tests_properties(deploy.container_kube_play_secure PROPERTIES
-                     TIMEOUT 1500 LABELS "container;deploy;multiprocess;security" SKIP_RETURN_CODE 77 RESOURCE_LOCK cosim_cpu)
+                     TIMEOUT 1500 LABELS "container;deploy;multiprocess;security;extended" SKIP_RETURN_CODE 77 RESOURCE_LOCK cosim_cpu)
 
 # The mission with one container per service (deploy/containers/run-mission.sh --secure DIR
 # --discovery multicast): each container mounts only its own identity; the same checks. Label
-# `extended`: scripts/test.sh runs it only with ECOFLIGHT_TEST_EXTENDED=1 (86 s more, on top of the
-# secured kube play above, would take one CI run past its budget).
+# `extended`: scripts/test.sh runs it only with ECOFLIGHT_TEST_EXTENDED=1 (86 s more would take one
+# CI run past its budget).
 add_test(NAME deploy.container_run_mission_secure
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container_kube_play.sh ${ECOFLIGHT_SERVICES_BUILD_DIR} ${ECOFLIGHT_DEPLOY_WORK_DIR}/run-mission-secure
                  --run-mission-secure)

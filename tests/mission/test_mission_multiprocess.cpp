@@ -152,7 +152,7 @@ TEST(MissionMultiprocess, AnOptimizerKilledDuringCruiseAndNeverBackAbortsTheMiss
   std::string cfg = read_file(ECOFLIGHT_MISSION_CONFIG);
   // The take-off's solves must fit on a loaded machine; the landing request then waits 15 s for an
   // optimizer to come back, and none does.
-  cfg += "mission:\n  plan_timeout_s: 10\n  plan_retries: 1\n  optimizer_wait_s: 15\n";
+  cfg += "mission:\n  plan_timeout_s: 10\n  plan_retries: 1\n  optimizer_wait_s: 5\n";
   MissionRun r("optimizer_killed", 2, cfg);
   // The test watches the mission's phase on DDS.
   std::mutex m;
@@ -188,7 +188,7 @@ TEST(MissionMultiprocess, AnOptimizerKilledDuringCruiseAndNeverBackAbortsTheMiss
   const std::string mlog = r.proc("mission").err_log();
   EXPECT_NE(mlog.find("re-sending it once an optimizer is back"), std::string::npos) << tail(mlog);
   EXPECT_NE(mlog.find("no trajectory optimizer came back for the landing request"), std::string::npos) << tail(mlog);
-  EXPECT_NE(mlog.find("mission.optimizer_wait_s = 15 s"), std::string::npos) << tail(mlog);
+  EXPECT_NE(mlog.find("mission.optimizer_wait_s = 5 s"), std::string::npos) << tail(mlog);
   EXPECT_NE(r.proc("plant").err_log().find("mission failed"), std::string::npos) << tail(r.proc("plant").err_log());
   const auto s = read_summary(r.dir() / "report" / "summary.csv");
   EXPECT_EQ(s.at("outcome"), "aborted");
