@@ -65,30 +65,32 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
 
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using S = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
-    const auto& d = info.info;
-    Endpoint e = make(true, text(d.guid()), text(d.guid().guidPrefix), d.topicName().to_string(), d.typeName().to_string(), d.m_qos);
-    e.type_information = d.has_type_information() && d.type_information().assigned();
-    endpoint_event(info.status == S::REMOVED_WRITER ? '-' : info.status == S::CHANGED_QOS_WRITER ? '~' : '+', std::move(e));
+    endpoint_event(true, info.info, info.status == S::REMOVED_WRITER ? '-' : info.status == S::CHANGED_QOS_WRITER ? '~' : '+');
   }
 
   void on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     using S = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
-    const auto& d = info.info;
-    Endpoint e = make(false, text(d.guid()), text(d.guid().guidPrefix), d.topicName().to_string(), d.typeName().to_string(), d.m_qos);
-    e.type_information = d.has_type_information() && d.type_information().assigned();
-    endpoint_event(info.status == S::REMOVED_READER ? '-' : info.status == S::CHANGED_QOS_READER ? '~' : '+', std::move(e));
+    endpoint_event(false, info.info, info.status == S::REMOVED_READER ? '-' : info.status == S::CHANGED_QOS_READER ? '~' : '+');
   }
 
  private:
-  template <class Q>
-  static Endpoint make(bool writer, std::string guid, std::string prefix, std::string topic, std::string type, const Q& q) {
+  /// A writer's or reader's announcement (WriterProxyData, ReaderProxyData) as an Endpoint.
+  template <class ProxyData>
+  static Endpoint make(bool writer, const ProxyData& d) {
     Endpoint e;
-    e.is_writer = writer, e.guid = std::move(guid), e.participant_guid = std::move(prefix), e.topic = std::move(topic), e.type = std::move(type);
+    e.is_writer = writer, e.guid = text(d.guid()), e.participant_guid = text(d.guid().guidPrefix);
+    e.topic = d.topicName().to_string(), e.type = d.typeName().to_string();
+    const auto& q = d.m_qos;
     e.qos.reliable = q.m_reliability.kind == eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS;
     e.qos.transient_local = q.m_durability.kind != eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS;
     e.qos.exclusive_ownership = q.m_ownership.kind == eprosima::fastdds::dds::EXCLUSIVE_OWNERSHIP_QOS;
     for (const auto& p : q.m_partition) e.qos.partitions += (e.qos.partitions.empty() ? "" : ",") + std::string(p.name());
+    e.type_information = d.has_type_information() && d.type_information().assigned();
     return e;
+  }
+  template <class ProxyData>
+  void endpoint_event(bool writer, const ProxyData& d, char what) {
+    endpoint_event(what, make(writer, d));
   }
   void endpoint_event(char what, Endpoint e) {
     GraphEvent ev;

@@ -19,7 +19,6 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
