@@ -76,6 +76,29 @@ inline std::string format_double(double v) {
   return std::string(buf, res.ptr);
 }
 
+/// A YAML double-quoted scalar that loads back to `v` byte for byte: quotes and backslashes are
+/// escaped, and control characters become \xNN. Bytes >= 0x80 pass through as they are (yaml-cpp
+/// keeps them; a \xNN escape would load as the UTF-8 of U+00NN). The fuzzer found that the old
+/// bare "..." dump of `a"b` did not load.
+inline std::string yaml_quoted(const std::string& v) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out = "\"";
+  for (const char ch : v) {
+    const auto b = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (b < 0x20 || b == 0x7F) {
+      out += "\\x";
+      out += hex[b >> 4];
+      out += hex[b & 0xF];
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
 class SchemaBuilder {
  public:
   template <class Accessor>
@@ -151,10 +174,10 @@ class SchemaBuilder {
   template <class Accessor>
   void text(std::string key, Accessor acc, std::string description) {
     Field f;
-    f.info = KeyInfo{key, "-", std::move(description), "\"" + acc(defaults_) + "\"", "any string", false};
+    f.info = KeyInfo{key, "-", std::move(description), yaml_quoted(acc(defaults_)), "any string", false};
     f.check = [](const Config&) {};
     f.read = [acc](Config& c, const YAML::Node& n) { acc(c) = n.Scalar(); };
-    f.write = [acc](const Config& c) { return "\"" + acc(const_cast<Config&>(c)) + "\""; };
+    f.write = [acc](const Config& c) { return yaml_quoted(acc(const_cast<Config&>(c))); };
     add(std::move(f));
   }
 

@@ -758,10 +758,17 @@ TEST_F(Cosim, TwinPlant) {
   ASSERT_NO_FATAL_FAILURE(start_full(r));
   ASSERT_TRUE(r.obs().wait(60, [](auto& v, auto&) { return !v[1].plant.empty() && v[1].plant.back().step() >= 200; }))
       << tail(r.proc("plant").log());
+  // The first plant must still be flying when the twin discovers it (0.2-3.5 s): a 3000-step
+  // lockstep run can finish first, and a plant that has finished is no twin (CI saw the twin
+  // wait out its startup timeout). The stopped recorder holds the first plant at a step, alive,
+  // well inside sim.peer_timeout_s, until the twin has gone.
+  r.proc("recorder").signal(SIGSTOP);
   auto& twin = r.start("plant", {}, std::nullopt, "plant_twin");
   const auto t0 = Clock::now();
   int rc_twin = -1;
-  ASSERT_NO_FATAL_FAILURE(r.wait_exit("plant_twin", 30, &rc_twin));
+  r.wait_exit("plant_twin", 30, &rc_twin);
+  r.proc("recorder").signal(SIGCONT);
+  ASSERT_FALSE(HasFatalFailure());
   EXPECT_EQ(rc_twin, ecoflight::exit_code::kDuplicateVehicle) << tail(twin.log());
   EXPECT_NE(twin.log().find("another plant with this vehicle id is already running"), std::string::npos) << tail(twin.log());
   const double took = seconds_since(t0);

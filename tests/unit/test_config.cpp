@@ -96,6 +96,23 @@ TEST(Config, DumpRoundTripsExactly) {
   EXPECT_EQ(back.params.drone.inertia_z_kgm2, 0.1234567890123);
 }
 
+// CI's fuzzer (stop 16) found an accepted text value whose dump did not load: the dump wrote
+// `"a"b"` without escaping. Quotes, backslashes, control characters and non-ASCII bytes must all
+// come back byte for byte.
+TEST(Config, TextValuesSurviveDumpAndLoadByteForByte) {
+  for (const std::string v : {std::string("a\"b"), std::string("a\\b"), std::string("tab\there"), std::string("nl\nx"),
+                              std::string("\x01\x7f"), std::string("\xc3\xa9t\xc3\xa9"), std::string("ab\xff\xff"),
+                              std::string("# not a comment"), std::string("k: v")}) {
+    Config c = default_config();
+    c.cosim.dds.topic_prefix = v;
+    c.mission.report_dir = v;
+    const Config back = load_config_string(dump_config(c), "<dump>");
+    EXPECT_EQ(back.cosim.dds.topic_prefix, v);
+    EXPECT_EQ(back.mission.report_dir, v);
+    EXPECT_EQ(dump_config(back), dump_config(c));
+  }
+}
+
 TEST(Config, ShippedDefaultFileEqualsBuiltInDefaults) {
   const Config shipped = load_config_file(std::string(ECOFLIGHT_SOURCE_DIR) + "/deploy/config/ecoflight.yaml");
   EXPECT_EQ(dump_config(shipped), dump_config(default_config()));

@@ -1,0 +1,2 @@
+version: "1"
+dds: {topic_prefix: a"b}
