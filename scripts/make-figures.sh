@@ -15,4 +15,6 @@ trap 'rm -rf "$tmp"' EXIT
 # The whole mission (docs/mission.md): flown by the services, rendered from its report.
 "$ROOT/deploy/local/ecoflight-launch" -b "$BUILD" -o "$tmp/mission" > "$tmp/mission.out"
 /usr/bin/python3 "$ROOT/scripts/plot_mission.py" "$tmp/mission/report" "$ROOT/docs/figures" mission_
+# The live view (docs/tooling.md): the dashboard page in headless Chromium during a mission.
+"$ROOT/scripts/dashboard_figure.sh" "$ROOT/docs/figures/dashboard.png"
 echo "figures written to docs/figures/" >&2

@@ -13,7 +13,8 @@ PACKAGES=(
   coinor-libipopt-dev libsundials-dev
   cyclonedds-dev cyclonedds-tools
   procps python3-matplotlib
-  nlohmann-json3-dev  # JSON: the subscriber tools' tests (docs/tooling.md)
+  nlohmann-json3-dev  # JSON: the Foxglove bridge and the subscriber tools' tests (docs/tooling.md)
+  libboost-dev        # Boost.Beast (header-only): the Foxglove bridge's WebSocket and HTTP server
 )
 
 missing=()

@@ -6,6 +6,9 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$ROOT/scripts/setup.sh"
+# Node, Chromium and the npm packages of the Foxglove bridge's tests. A failure here is reported,
+# and the suite still runs: the bridge's web tests then fail and say what is missing.
+"$ROOT/scripts/setup-web.sh" --browser || echo "test.sh: scripts/setup-web.sh failed: the tests of the live view will fail" >&2
 cd "${ECOFLIGHT_BUILD_DIR:-$ROOT/build}"
 EXCLUDE=(-LE extended)
 [ "${ECOFLIGHT_TEST_EXTENDED:-0}" = 1 ] && EXCLUDE=()

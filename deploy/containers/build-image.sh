@@ -47,6 +47,14 @@ else
   cp -r "$ECOFLIGHT_ROOT/deploy/config" "$CTX/image/config"
 fi
 cp "$ECOFLIGHT_CONTAINERS_DIR/fastdds-udp.xml" "$CTX/image/"
+# The dashboard of ecoflight-foxglove-bridge: the page, and uPlot's two files when installed.
+WEB=$ECOFLIGHT_ROOT/services/foxglove_bridge/web
+mkdir -p "$CTX/image/web"
+cp "$WEB"/index.html "$WEB"/dashboard.js "$WEB"/dashboard.css "$CTX/image/web/"
+if [ -d "$WEB/node_modules/uplot/dist" ]; then
+  mkdir -p "$CTX/image/web/node_modules/uplot/dist"
+  cp "$WEB"/node_modules/uplot/dist/uPlot.iife.min.js "$WEB"/node_modules/uplot/dist/uPlot.min.css "$CTX/image/web/node_modules/uplot/dist/"
+fi
 for s in ecoflight-discovery-server ecoflight-sidecar ecoflight-check-image; do
   install -m 755 "$ECOFLIGHT_CONTAINERS_DIR/$s" "$CTX/image/$s"
 done
@@ -69,7 +77,8 @@ else
   for b in plant/ecoflight-plant energy_monitor/ecoflight-energy-monitor cruise_regulator/ecoflight-cruise-regulator \
            trajectory_optimizer/ecoflight-trajectory-optimizer trajectory_optimizer/ecoflight-plan \
            trajectory_optimizer/ecoflight-plan-client mission/ecoflight-mission recorder/ecoflight-recorder \
-           tools/ecoflight-status tools/ecoflight-topics tools/ecoflight-echo ecoflight-config ecoflight-epm; do
+           tools/ecoflight-status tools/ecoflight-topics tools/ecoflight-echo foxglove_bridge/ecoflight-foxglove-bridge \
+           ecoflight-config ecoflight-epm; do
     [ -x "$S/$b" ] || die "$S/$b is missing: build first (scripts/setup.sh), or pass the build directory" 2
     cp "$S/$b" "$CTX/prebuilt/bin/"
   done

@@ -78,6 +78,8 @@ class ToolsMp : public ::testing::Test {
     }
   };
   void start_cruise(Cruise& c);
+  /// ecoflight-foxglove-bridge on a free port, up; returns the port (0 after a failure).
+  int start_bridge(std::unique_ptr<Child>& bridge, const std::vector<std::string>& args);
   /// Waits on the services' heartbeats (DDS): every named one up.
   void wait_up(const std::string& services) {
     const ToolRun r = tool(ECOFLIGHT_STATUS_BIN, {"--wait", services, "--timeout", "30", "-q"}, "status_wait", 40);
@@ -334,4 +336,110 @@ TEST_F(ToolsMp, ACycloneModeCommandSwitchesThePlant) {
   ASSERT_EQ(e.code, 0) << e.err;
   EXPECT_EQ(json::parse(lines_of(e.out).at(0))["mode"], "FLIGHT_MODE_HOLD") << e.out;
   std::cout << "Cyclone ModeCommand: " << c.out;
+}
+
+// ------------------------------------------------------------------ the Foxglove bridge (§4)
+// ecoflight-foxglove-bridge against real services, read by the official @foxglove/ws-protocol
+// client (tests/web/foxglove_client.mjs) and by the dashboard page in headless Chromium
+// (tests/web/dashboard_screenshot.mjs). The bridge listens on a free port (--port 0), which its
+// heartbeat names ("ws://0.0.0.0:PORT"): the test reads it with ecoflight-echo, a DDS event.
+
+namespace {
+/// The port in the bridge's RUNNING heartbeat detail, from `ecoflight-echo status` JSON lines.
+int bridge_port_of(const std::string& echo_out) {
+  for (const auto& l : lines_of(echo_out)) {
+    const json j = json::parse(l, nullptr, false);
+    if (j.is_discarded() || j.value("service", "") != "foxglove_bridge" || j.value("state", "") != "SERVICE_RUNNING") continue;
+    const std::string d = j.value("detail", "");
+    const auto colon = d.rfind(':');
+    if (d.rfind("ws://", 0) == 0 && colon != std::string::npos) return std::stoi(d.substr(colon + 1));
+  }
+  return 0;
+}
+std::vector<std::string> node_script(const std::string& script, std::vector<std::string> args) {
+  std::vector<std::string> argv{ECOFLIGHT_NODE_BIN, std::string(ECOFLIGHT_WEB_TESTS_DIR) + "/" + script};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+}  // namespace
+
+int ToolsMp::start_bridge(std::unique_ptr<Child>& bridge, const std::vector<std::string>& args) {
+  std::vector<std::string> argv{ECOFLIGHT_BRIDGE_BIN, "--port", "0"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  bridge = std::make_unique<Child>("foxglove_bridge", argv, env_, dir_ / "foxglove_bridge.log");
+  wait_up("foxglove_bridge");
+  if (HasFatalFailure()) return 0;
+  const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"status", "--count", "30", "--timeout", "10"}, "echo_bridge_status", 20);
+  const int port = bridge_port_of(e.out);
+  EXPECT_GT(port, 0) << "no RUNNING heartbeat of the bridge with its port:\n" << e.out << e.err;
+  return port;
+}
+
+TEST_F(ToolsMp, TheOfficialFoxgloveClientDecodesPlantAndEnergyStatesFromTheBridge) {
+  Cruise cruise;
+  ASSERT_NO_FATAL_FAILURE(start_cruise(cruise));
+  std::unique_ptr<Child> bridge;
+  const int port = start_bridge(bridge, {"--max-rate", "0"});  // every sample
+  ASSERT_GT(port, 0);
+  const std::string url = "ws://127.0.0.1:" + std::to_string(port);
+  const auto client = [&](const std::string& topic, int count, const std::string& tag, std::vector<std::string> extra = {}) {
+    const fs::path out = dir_ / (tag + ".json");
+    std::vector<std::string> args{"--url", url, "--topic", topic, "--count", std::to_string(count), "--timeout", "40", "--vehicle", "1",
+                                  "--json-out", out.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Child c(tag, node_script("foxglove_client.mjs", args), env_, dir_ / (tag + ".out"), dir_ / (tag + ".err"));
+    const auto code = c.wait_for(60);
+    c.kill_and_reap();
+    EXPECT_EQ(code.value_or(-1), 0) << tag << ":\n" << c.log() << c.err_log() << "\nbridge:\n" << tail(bridge->log());
+    const json j = json::parse(read_file(out), nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << tag << ": no summary in " << out;
+    return j;
+  };
+  // 300 consecutive PlantStates at 100 Hz (every sample: --max-rate 0), with their schema checked
+  // field by field, sim_time_ns = step x 10 ms, and no sample after the unsubscribe.
+  const json ps = client("ecoflight/plant/state", 300, "client_plant", {"--step-ns", "10000000", "--unsubscribe-check"});
+  ASSERT_TRUE(ps.value("ok", false)) << ps.dump();
+  EXPECT_EQ(ps["messages"], 300);
+  const auto first = ps["first"]["step"].get<std::uint64_t>(), last = ps["last"]["step"].get<std::uint64_t>();
+  EXPECT_LE(last - first + 1, 303u) << "more than 1 % of the plant's samples lost between the plant and the client";
+  EXPECT_NEAR(ps["rate_hz"].get<double>(), 100.0, 15.0) << "the real-time plant publishes at 100 Hz";
+  EXPECT_GT(ps["last"]["airspeed_mps"].get<double>(), 1.0);
+  EXPECT_EQ(ps["last"]["x"].size(), 16u);
+  EXPECT_EQ(ps["last"]["mode"], "FLIGHT_MODE_CRUISE");
+  const json es = client("ecoflight/energy/state", 50, "client_energy");
+  ASSERT_TRUE(es.value("ok", false)) << es.dump();
+  EXPECT_GT(es["last"]["energy_eq28_J"].get<double>(), es["first"]["energy_eq28_J"].get<double>());
+  std::cout << "Foxglove client, plant/state: " << ps["messages"] << " samples at " << ps["rate_hz"] << " Hz, bridge-to-client latency "
+            << ps["latency_ms"].dump() << " ms; energy/state: " << es["messages"] << " samples" << std::endl;
+  bridge->signal(SIGTERM);
+  const auto code = bridge->wait_for(20);
+  EXPECT_EQ(code.value_or(-1), 0) << tail(bridge->log());
+  const std::string log = bridge->log();
+  EXPECT_NE(log.find("ecoflight/plant/state: "), std::string::npos) << tail(log);  // its per-topic summary
+  std::cout << "bridge: " << tail(log, 900) << std::endl;
+}
+
+TEST_F(ToolsMp, TheDashboardDrawsTheWholeMissionLiveInHeadlessChromium) {
+  // The whole delivery flight (ecoflight-launch, lockstep) with the bridge, watched by the page.
+  std::vector<std::string> argv{ECOFLIGHT_LAUNCH_BIN, "-b", ECOFLIGHT_BUILD_ROOT, "-o", (dir_ / "launch").string(), "--bridge", "0",
+                                "--bridge-linger", "3"};
+  Child launch("launch", argv, env_, dir_ / "launch.log");
+  wait_up("foxglove_bridge");
+  ASSERT_FALSE(HasFatalFailure()) << tail(launch.log());
+  const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"status", "--count", "30", "--timeout", "10"}, "echo_bridge_status", 20);
+  const int port = bridge_port_of(e.out);
+  ASSERT_GT(port, 0) << e.out << e.err;
+  const fs::path shot = dir_ / "dashboard.png", summary = dir_ / "dashboard.json";
+  Child page("dashboard",
+             node_script("dashboard_screenshot.mjs", {"--url", "http://127.0.0.1:" + std::to_string(port) + "/", "--out", shot.string(),
+                                                      "--min-points", "200", "--until-phase", "MISSION_LANDED", "--timeout", "150"}),
+             env_, dir_ / "dashboard.out", dir_ / "dashboard.err");
+  const auto page_code = page.wait_for(180);
+  page.kill_and_reap();
+  EXPECT_EQ(page_code.value_or(-1), 0) << page.log() << page.err_log() << "\nlaunch:\n" << tail(launch.log());
+  std::ofstream(summary) << page.log();
+  const auto code = launch.wait_for(120);
+  EXPECT_EQ(code.value_or(-1), 0) << tail(launch.log());
+  EXPECT_TRUE(fs::exists(shot) && fs::file_size(shot) > 20'000) << shot;
+  std::cout << "dashboard: " << page.log() << "screenshot: " << shot << std::endl;
 }

@@ -15,6 +15,7 @@ inline constexpr int kSimulation = 12;       // plant integration failed (CVODE 
 inline constexpr int kParticipantFailed = 13;  // lockstep: a participant the plant waits for reported an error or stopped
 inline constexpr int kPlantLost = 14;          // a follower: the plant went silent (sim.peer_timeout_s) or reported an error
 inline constexpr int kDuplicateVehicle = 15;   // another service of the same kind already runs this vehicle id on the domain
+inline constexpr int kListenFailed = 16;       // ecoflight-foxglove-bridge: cannot listen on its address and port
 // Trajectory-optimizer client (ecoflight-plan-client).
 inline constexpr int kTrajectoryTimeout = 20;  // no service matched, or no reply, within --timeout
 inline constexpr int kTrajectoryInvalid = 21;  // the service rejected the request (reason printed)

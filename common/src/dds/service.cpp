@@ -30,7 +30,8 @@ std::optional<int> setup_tool(CLI::App& app, const std::string& tool, int argc, 
 }
 
 int run_service(const std::string& service, const std::string& description, int argc, char** argv,
-                const std::function<void(CLI::App&)>& add_options, const std::function<int(ServiceContext&)>& body) {
+                const std::function<void(CLI::App&)>& add_options, const std::function<int(ServiceContext&)>& body,
+                eprosima::fastdds::dds::DomainParticipantListener* discovery) {
   CLI::App app{description};
   app.set_version_flag("--version", "ecoflight-" + service + " " + ECOFLIGHT_VERSION);
   std::string config_path;
@@ -63,7 +64,7 @@ int run_service(const std::string& service, const std::string& description, int 
     return exit_code::kConfig;
   }
   try {
-    Participant participant(settings, "ecoflight-" + service);
+    Participant participant(settings, "ecoflight-" + service, discovery);
     spdlog::info("starting: domain {}, vehicle {}, topic prefix '{}', time mode {}, config {}", settings.domain_id,
                  settings.vehicle_id, settings.topic_prefix, config.cosim.sim.time_mode,
                  config_path.empty() ? std::string("<defaults>") : config_path);

@@ -23,9 +23,11 @@ struct ServiceContext {
 
 /// Runs `body` and returns the process exit code. `add_options` may add service-specific flags.
 /// Exceptions escaping the body become one log line and an exit code: ConfigError and
-/// std::invalid_argument -> kConfig, DdsError -> kDds, anything else -> kFailure.
+/// std::invalid_argument -> kConfig, DdsError -> kDds, anything else -> kFailure. `discovery`, when
+/// given, hears what DDS discovery finds (the Foxglove bridge follows the topics on the domain).
 int run_service(const std::string& service, const std::string& description, int argc, char** argv,
-                const std::function<void(CLI::App&)>& add_options, const std::function<int(ServiceContext&)>& body);
+                const std::function<void(CLI::App&)>& add_options, const std::function<int(ServiceContext&)>& body,
+                eprosima::fastdds::dds::DomainParticipantListener* discovery = nullptr);
 
 /// The start of a DDS command-line tool (ecoflight-status, -topics, -echo): adds -c/--config and
 /// --version to `app`, parses argv, loads the config (the defaults without --config) and resolves

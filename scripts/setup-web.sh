@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The live view's extras (docs/tooling.md): Node.js and npm (Debian's, when the machine has no
+# npm), Debian's Chromium with --browser (the dashboard test), and the npm packages of
+# services/foxglove_bridge/web (uPlot, for the dashboard page) and tests/web
+# (@foxglove/ws-protocol, ws, playwright-core: the bridge's tests), exactly as their
+# package-lock.json files pin them. Run by scripts/test.sh; the bridge itself needs none of it.
+#   scripts/setup-web.sh [--browser]
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BROWSER=0
+[ "${1:-}" = --browser ] && BROWSER=1
+
+missing=()
+command -v npm >/dev/null || missing+=(nodejs npm)
+[ $BROWSER -eq 1 ] && [ ! -x /usr/bin/chromium ] && missing+=(chromium)
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "ecoflight: installing ${missing[*]} (the live view's tests)" >&2
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+for d in services/foxglove_bridge/web tests/web; do
+  stamp=$ROOT/$d/node_modules/.package-lock.json
+  # npm ci only when node_modules is missing or older than the lock file.
+  if [ ! -f "$stamp" ] || [ "$ROOT/$d/package-lock.json" -nt "$stamp" ]; then
+    echo "ecoflight: npm ci in $d" >&2
+    (cd "$ROOT/$d" && npm ci --no-audit --no-fund --loglevel=error >&2)
+  fi
+done
