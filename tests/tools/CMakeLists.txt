@@ -38,6 +38,7 @@ if(TARGET ecoflight-echo)
     ECOFLIGHT_OPTIMIZER_BIN="$<TARGET_FILE:ecoflight-trajectory-optimizer>"
     ECOFLIGHT_PLAN_CLIENT_BIN="$<TARGET_FILE:ecoflight-plan-client>"
     ECOFLIGHT_FIG7_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/cosim_fig7.yaml"
+    ECOFLIGHT_MISSION_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/mission.yaml"
     ECOFLIGHT_BRIDGE_BIN="$<TARGET_FILE:ecoflight-foxglove-bridge>"
     ECOFLIGHT_LAUNCH_BIN="${PROJECT_SOURCE_DIR}/deploy/local/ecoflight-launch"
     ECOFLIGHT_BUILD_ROOT="${PROJECT_BINARY_DIR}"
@@ -50,6 +51,9 @@ if(TARGET ecoflight-echo)
                         tools_nothing:NothingOnTheDomainIsExit5WithAMessage
                         interop_cyclone_request_reply:ACycloneRequestIsAnsweredAndTheCycloneReaderGetsTheWhole500NodeReply
                         interop_cyclone_mode:ACycloneModeCommandSwitchesThePlant
+                        interop_cyclone_motor_status:ACycloneMotorCommandDrivesThePlantAndACycloneHeartbeatIsSeen
+                        interop_cyclone_mission:ACycloneReaderGetsEveryTopicOfTheWholeMission
+                        interop_cyclone_resume:ACycloneReaderGetsTheResumeSnapshotsOfARestart
                         bridge_foxglove_client:TheOfficialFoxgloveClientDecodesPlantAndEnergyStatesFromTheBridge
                         bridge_dashboard_mission:TheDashboardDrawsTheWholeMissionLiveInHeadlessChromium)
 endif()

@@ -11,6 +11,19 @@
  *     reads PlantState for the current step, publishes a ModeCommand (reliable) that switches
  *     the plant to <mode> (a FlightMode value) 10 steps later, re-sent every 0.5 s, until
  *     PlantState reports that mode; prints the step where it did.
+ *   cyclone_peer motor <domain> <prefix> <accel_radps2> <timeout_s>
+ *     the same switch to FLIGHT_MODE_MOTOR, then MotorCommand (reliable) with every motor at
+ *     <accel_radps2>, re-sent every 0.1 s, until PlantState's rotor 1 speed has moved 20 rad/s in
+ *     that direction; prints the speeds.
+ *   cyclone_peer heartbeat <domain> <prefix> <service> <timeout_s>
+ *     publishes a ServiceStatus heartbeat of <service> (SERVICE_RUNNING, reliable, transient
+ *     local) every 0.5 s for <timeout_s> (for ecoflight-status to see).
+ *   cyclone_peer watch <domain> <prefix> <min_phase> <timeout_s> [need]
+ *     reads all 13 ecoflight topics (best effort and volatile, or reliable and transient local
+ *     where the writers keep history) until MissionState reaches the MissionPhase <min_phase>
+ *     (-1: no mission needed) and every topic of <need> (comma-separated full names without the
+ *     prefix; default: every one but cmd/motor) has delivered a sample; prints one line per
+ *     topic: its name, the samples read and a field of the last one.
  *
  * Exit 0 on success, 1 when nothing came within the timeout, 2 for usage or DDS errors. */
 #include <math.h>
@@ -126,25 +139,35 @@ static int request(dds_entity_t pp, const char* prefix, uint64_t id, dds_time_t 
   return 1;
 }
 
-static int mode(dds_entity_t pp, const char* prefix, int want, dds_time_t deadline) {
+/* Switches the plant to FlightMode `want` (a ModeCommand for 10 steps ahead); with `motor`, then
+ * drives every rotor at `accel` rad/s^2 by MotorCommand until rotor 1 has moved 20 rad/s. */
+static int mode(dds_entity_t pp, const char* prefix, int want, int motor, double accel, dds_time_t deadline) {
   dds_qos_t* sq = dds_create_qos();
   dds_qset_reliability(sq, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(sq, DDS_HISTORY_KEEP_LAST, 8);
   dds_qos_t* wq = reliable_qos(0, 16);
   const dds_entity_t st = make_topic(pp, &ecoflight_PlantState_desc, prefix, "ecoflight/plant/state");
   const dds_entity_t mt = make_topic(pp, &ecoflight_ModeCommand_desc, prefix, "ecoflight/cmd/mode");
+  const dds_entity_t ct = make_topic(pp, &ecoflight_MotorCommand_desc, prefix, "ecoflight/cmd/motor");
   const dds_entity_t r = st < 0 ? st : dds_create_reader(pp, st, sq, NULL);
   const dds_entity_t w = mt < 0 ? mt : dds_create_writer(pp, mt, wq, NULL);
+  const dds_entity_t cw = ct < 0 ? ct : dds_create_writer(pp, ct, wq, NULL);
   dds_delete_qos(sq);
   dds_delete_qos(wq);
-  if (r < 0 || w < 0) {
-    fprintf(stderr, "mode endpoints: %s\n", dds_strretcode(r < 0 ? r : w));
+  if (r < 0 || w < 0 || cw < 0) {
+    fprintf(stderr, "mode endpoints: %s\n", dds_strretcode(r < 0 ? r : w < 0 ? w : cw));
     return 2;
   }
   ecoflight_ModeCommand cmd;
   memset(&cmd, 0, sizeof cmd);
-  int have_state = 0, sent = 0, before = -1;
-  dds_time_t next_send = 0;
+  ecoflight_MotorCommand mc;
+  memset(&mc, 0, sizeof mc);
+  mc.vehicle_id = 1;
+  for (int i = 0; i < 4; ++i) mc.motor_accel_radps2[i] = accel;
+  int have_state = 0, sent = 0, before = -1, switched = 0, motor_sent = 0;
+  unsigned long long switch_step = 0;
+  double w_at_switch = 0.0;
+  dds_time_t next_send = 0, next_motor = 0;
   while (dds_time() < deadline) {
     void* samples[1] = {NULL};
     dds_sample_info_t info[1];
@@ -167,28 +190,178 @@ static int mode(dds_entity_t pp, const char* prefix, int want, dds_time_t deadli
           cmd.command_id = 4242;
           have_state = 1;
         }
-        if ((int)s->mode == want && sent > 0) {
-          printf("mode %d -> %d at step %llu (command for step %llu, sent %d times)\n", before, want, (unsigned long long)s->step,
+        if (!switched && (int)s->mode == want && sent > 0) {
+          switched = 1;
+          switch_step = (unsigned long long)s->step;
+          w_at_switch = s->x[12];
+          printf("mode %d -> %d at step %llu (command for step %llu, sent %d times)\n", before, want, switch_step,
                  (unsigned long long)cmd.step, sent);
-          dds_return_loan(r, samples, 1);
-          return 0;
+          if (!motor) {
+            dds_return_loan(r, samples, 1);
+            return 0;
+          }
+        }
+        if (switched && motor) {
+          mc.step = s->step;
+          mc.sim_time_ns = s->sim_time_ns;
+          if (motor_sent > 0 && (s->x[12] - w_at_switch) * (accel > 0 ? 1.0 : -1.0) >= 20.0) {
+            printf("motor: rotor speeds %.3f -> %.3f %.3f %.3f %.3f rad/s from step %llu to %llu (MotorCommand %.1f rad/s^2, sent %d times)\n",
+                   w_at_switch, s->x[12], s->x[13], s->x[14], s->x[15], switch_step, (unsigned long long)s->step, accel, motor_sent);
+            dds_return_loan(r, samples, 1);
+            return 0;
+          }
         }
       }
       dds_return_loan(r, samples, 1);
     }
-    if (have_state && writer_matched(w) && dds_time() >= next_send) {
+    if (have_state && !switched && writer_matched(w) && dds_time() >= next_send) {
       if (dds_write(w, &cmd) == DDS_RETCODE_OK) ++sent;
       next_send = dds_time() + DDS_MSECS(500);
     }
+    if (switched && motor && writer_matched(cw) && dds_time() >= next_motor) {
+      if (dds_write(cw, &mc) == DDS_RETCODE_OK) ++motor_sent;
+      next_motor = dds_time() + DDS_MSECS(100);
+    }
     dds_sleepfor(DDS_MSECS(5));
   }
-  fprintf(stderr, "the plant did not report mode %d within the timeout (state seen: %d, sent %d times)\n", want, have_state, sent);
+  fprintf(stderr, "the plant did not report %s within the timeout (state seen: %d, mode %d: %d, mode sent %d times, motor sent %d times)\n",
+          motor ? "the motor speeds moving" : "the mode", have_state, want, switched, sent, motor_sent);
   return 1;
 }
 
+static int heartbeat(dds_entity_t pp, const char* prefix, const char* service, dds_time_t deadline) {
+  dds_qos_t* q = reliable_qos(1, 1);
+  const dds_entity_t t = make_topic(pp, &ecoflight_ServiceStatus_desc, prefix, "ecoflight/status");
+  const dds_entity_t w = t < 0 ? t : dds_create_writer(pp, t, q, NULL);
+  dds_delete_qos(q);
+  if (w < 0) {
+    fprintf(stderr, "status writer: %s\n", dds_strretcode(w));
+    return 2;
+  }
+  ecoflight_ServiceStatus hb;
+  memset(&hb, 0, sizeof hb);
+  hb.vehicle_id = 1;
+  snprintf(hb.service, sizeof hb.service, "%s", service);  /* bounded strings: char arrays in Cyclone's C */
+  snprintf(hb.detail, sizeof hb.detail, "a Cyclone DDS 0.10 participant");
+  hb.state = ecoflight_SERVICE_RUNNING;
+  hb.started_wall_time_ns = dds_time();
+  int n = 0;
+  while (dds_time() < deadline) {
+    hb.wall_time_ns = dds_time();
+    hb.heartbeat_count = (uint32_t)++n;
+    if (dds_write(w, &hb) != DDS_RETCODE_OK) return 2;
+    dds_sleepfor(DDS_MSECS(500));
+  }
+  printf("heartbeats %d\n", n);
+  return 0;
+}
+
+/* Every topic: best effort and volatile (that matches every writer), or reliable and transient
+ * local where the writer keeps history for late joiners. */
+static int watch(dds_entity_t pp, const char* prefix, int min_phase, const char* need_list, dds_time_t deadline) {
+  enum { N = 13, MISSION = 9, MOTOR = 5 };
+  const dds_topic_descriptor_t* descs[N] = {
+      &ecoflight_PlantState_desc,       &ecoflight_EnergyState_desc,        &ecoflight_ServiceStatus_desc,    &ecoflight_AirspeedCommand_desc,
+      &ecoflight_ModeCommand_desc,      &ecoflight_MotorCommand_desc,       &ecoflight_TrajectoryRequest_desc, &ecoflight_TrajectoryAccepted_desc,
+      &ecoflight_TrajectoryReply_desc,  &ecoflight_MissionState_desc,       &ecoflight_ServiceStatus_desc,    &ecoflight_MonitorResume_desc,
+      &ecoflight_RegulatorResume_desc};
+  const char* names[N] = {"ecoflight/plant/state",         "ecoflight/energy/state",       "ecoflight/status",
+                          "ecoflight/cmd/airspeed",        "ecoflight/cmd/mode",           "ecoflight/cmd/motor",
+                          "ecoflight/trajectory/request",  "ecoflight/trajectory/accepted", "ecoflight/trajectory/reply",
+                          "ecoflight/mission/state",       "ecoflight/recorder/progress",  "ecoflight/plant/resume/energy_monitor",
+                          "ecoflight/plant/resume/cruise_regulator"};
+  dds_entity_t readers[N];
+  int got[N] = {0};
+  char last[N][160];
+  for (int i = 0; i < N; ++i) {
+    last[i][0] = 0;
+    /* The transient-local topics (docs/topics.md) as their writers offer them, so that a sample
+     * written before discovery matched us (a resume snapshot at the plant's start) still comes. */
+    const int latched = i == 2 || i == 8 || i == 9 || i == 11 || i == 12;
+    dds_qos_t* q = latched ? reliable_qos(1, 64) : dds_create_qos();
+    if (!latched) {
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 64);
+    }
+    const dds_entity_t t = make_topic(pp, descs[i], prefix, names[i]);
+    readers[i] = t < 0 ? t : dds_create_reader(pp, t, q, NULL);
+    dds_delete_qos(q);
+    if (readers[i] < 0) {
+      fprintf(stderr, "reader for %s: %s\n", names[i], dds_strretcode(readers[i]));
+      return 2;
+    }
+  }
+  /* The topics that must deliver: the list, or every one but cmd/motor (no writer of ours). */
+  int need[N];
+  for (int i = 0; i < N; ++i) {
+    if (!need_list) {
+      need[i] = i != MOTOR;
+    } else {
+      const char* at = strstr(need_list, names[i]);
+      const size_t len = strlen(names[i]);
+      need[i] = at && (at[len] == ',' || at[len] == 0);
+    }
+  }
+  int phase = -1;
+  while (dds_time() < deadline) {
+    for (int i = 0; i < N; ++i) {
+      void* samples[1] = {NULL};
+      dds_sample_info_t info[1];
+      while (dds_take(readers[i], samples, info, 1, 1) > 0) {
+        if (info[0].valid_data) {
+          ++got[i];
+          const void* v = samples[0];
+          switch (i) {
+            case 0: snprintf(last[i], sizeof last[i], "step %llu", (unsigned long long)((const ecoflight_PlantState*)v)->step); break;
+            case 1: snprintf(last[i], sizeof last[i], "energy_eq28_J %.3f", ((const ecoflight_EnergyState*)v)->energy_eq28_J); break;
+            case 2: case 10: snprintf(last[i], sizeof last[i], "service %s", ((const ecoflight_ServiceStatus*)v)->service); break;
+            case 3: snprintf(last[i], sizeof last[i], "airspeed_mps %.3f", ((const ecoflight_AirspeedCommand*)v)->airspeed_mps); break;
+            case 4: snprintf(last[i], sizeof last[i], "mode %d", (int)((const ecoflight_ModeCommand*)v)->mode); break;
+            case 5: snprintf(last[i], sizeof last[i], "a1 %.3f", ((const ecoflight_MotorCommand*)v)->motor_accel_radps2[0]); break;
+            case 6: snprintf(last[i], sizeof last[i], "request_id %llu, nodes %u", (unsigned long long)((const ecoflight_TrajectoryRequest*)v)->request_id,
+                             ((const ecoflight_TrajectoryRequest*)v)->nodes); break;
+            case 7: snprintf(last[i], sizeof last[i], "request_id %llu", (unsigned long long)((const ecoflight_TrajectoryAccepted*)v)->request_id); break;
+            case 8: snprintf(last[i], sizeof last[i], "request_id %llu, states %u", (unsigned long long)((const ecoflight_TrajectoryReply*)v)->request_id,
+                             ((const ecoflight_TrajectoryReply*)v)->states._length); break;
+            case 9:
+              phase = (int)((const ecoflight_MissionState*)v)->phase;
+              snprintf(last[i], sizeof last[i], "phase %d", phase);
+              break;
+            case 11: snprintf(last[i], sizeof last[i], "for_instance %llu", (unsigned long long)((const ecoflight_MonitorResume*)v)->for_instance); break;
+            case 12: snprintf(last[i], sizeof last[i], "for_instance %llu", (unsigned long long)((const ecoflight_RegulatorResume*)v)->for_instance); break;
+            default: break;
+          }
+        }
+        dds_return_loan(readers[i], samples, 1);
+      }
+    }
+    int all = phase >= min_phase;
+    for (int i = 0; i < N; ++i)
+      if (need[i] && got[i] == 0) all = 0;
+    if (all) break;
+    dds_sleepfor(DDS_MSECS(5));
+  }
+  int missing = 0;
+  for (int i = 0; i < N; ++i) {
+    printf("%s %d %s\n", names[i], got[i], last[i]);
+    if (need[i] && got[i] == 0) ++missing;
+  }
+  if (missing || phase < min_phase) {
+    fprintf(stderr, "%d topics delivered nothing; mission phase %d (want %d)\n", missing, phase, min_phase);
+    return 1;
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
-  if (argc != 6 || (strcmp(argv[1], "request") != 0 && strcmp(argv[1], "mode") != 0)) {
-    fprintf(stderr, "usage: %s request|mode domain prefix request_id|mode timeout_s\n", argv[0]);
+  const char* cmds[] = {"request", "mode", "motor", "heartbeat", "watch"};
+  int which = -1;
+  for (int i = 0; argc >= 6 && i < 5; ++i)
+    if (strcmp(argv[1], cmds[i]) == 0) which = i;
+  if (argc > 7 || (argc == 7 && which != 4)) which = -1; /* only watch takes a 6th argument */
+  if (which < 0) {
+    fprintf(stderr, "usage: %s request|mode|motor|heartbeat|watch domain prefix request_id|mode|accel|service|min_phase timeout_s\n",
+            argv[0]);
     return 2;
   }
   const dds_entity_t pp = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
@@ -197,8 +370,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   const dds_time_t deadline = dds_time() + (dds_time_t)(atof(argv[5]) * 1e9);
-  const int rc = strcmp(argv[1], "request") == 0 ? request(pp, argv[3], strtoull(argv[4], NULL, 10), deadline)
-                                                 : mode(pp, argv[3], atoi(argv[4]), deadline);
+  int rc = 2;
+  switch (which) {
+    case 0: rc = request(pp, argv[3], strtoull(argv[4], NULL, 10), deadline); break;
+    case 1: rc = mode(pp, argv[3], atoi(argv[4]), 0, 0.0, deadline); break;
+    case 2: rc = mode(pp, argv[3], ecoflight_FLIGHT_MODE_MOTOR, 1, atof(argv[4]), deadline); break;
+    case 3: rc = heartbeat(pp, argv[3], argv[4], deadline); break;
+    case 4: rc = watch(pp, argv[3], atoi(argv[4]), argc == 7 ? argv[6] : NULL, deadline); break;
+    default: break;
+  }
   dds_delete(pp);
   return rc;
 }

@@ -443,3 +443,86 @@ TEST_F(ToolsMp, TheDashboardDrawsTheWholeMissionLiveInHeadlessChromium) {
   EXPECT_TRUE(fs::exists(shot) && fs::file_size(shot) > 20'000) << shot;
   std::cout << "dashboard: " << page.log() << "screenshot: " << shot << std::endl;
 }
+
+// ------------------------------------------------------------- Cyclone DDS, the rest (§2)
+
+TEST_F(ToolsMp, ACycloneMotorCommandDrivesThePlantAndACycloneHeartbeatIsSeen) {
+  // cmd/motor has no Fast DDS writer of ours (an external controller's topic): Cyclone writes it.
+  // status the other way: ecoflight-status (Fast DDS) waits for a Cyclone service's heartbeat.
+  Cruise cruise;
+  ASSERT_NO_FATAL_FAILURE(start_cruise(cruise));
+  Child hb("cyclone_heartbeat", {ECOFLIGHT_CYCLONE_PEER_BIN, "heartbeat", std::to_string(domain_), prefix_, "cyclone_probe", "40"}, env_,
+           dir_ / "cyclone_heartbeat.log");
+  const ToolRun st = tool(ECOFLIGHT_STATUS_BIN, {"--wait", "cyclone_probe", "--timeout", "20"}, "status_cyclone", 30);
+  EXPECT_EQ(st.code, 0) << st.out << st.err;
+  const ToolRun m = tool(ECOFLIGHT_CYCLONE_PEER_BIN, {"motor", std::to_string(domain_), prefix_, "-100", "30"}, "cyclone_motor", 40);
+  ASSERT_EQ(m.code, 0) << m.out << m.err << "\nplant:\n" << tail(cruise.plant->log());
+  EXPECT_NE(m.out.find("mode 1 -> 3 at step"), std::string::npos) << m.out;  // cruise -> motor
+  EXPECT_NE(m.out.find("motor: rotor speeds"), std::string::npos) << m.out;
+  const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"plant/state", "-n", "1"}, "echo_plant");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json ps = json::parse(lines_of(e.out).at(0));
+  EXPECT_EQ(ps["mode"], "FLIGHT_MODE_MOTOR") << e.out;
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(ps["last_input_radps2"][i].get<double>(), -100.0) << e.out;  // Cyclone's inputs
+  std::cout << "Cyclone MotorCommand: " << m.out << "Cyclone heartbeat seen by ecoflight-status: " << st.out << std::endl;
+}
+
+TEST_F(ToolsMp, ACycloneReaderGetsEveryTopicOfTheWholeMission) {
+  // The whole mission with the recorder in the lockstep gate (so recorder/progress is written),
+  // and a Cyclone participant reading all 13 topics until the vehicle has landed.
+  std::string text = read_file(ECOFLIGHT_MISSION_CONFIG);
+  text = ecoflight::test_support::set_yaml(text, "lockstep_wait_for", "\"energy_monitor,cruise_regulator,mission,recorder\"");
+  const fs::path cfg = dir_ / "mission.yaml";
+  std::ofstream(cfg) << text;
+  // Every topic but cmd/motor (no writer of ours) and the resume snapshots (written for a follower
+  // that restarts: ACycloneReaderGetsTheResumeSnapshotsOfARestart).
+  const std::string need =
+      "ecoflight/plant/state,ecoflight/energy/state,ecoflight/status,ecoflight/cmd/airspeed,ecoflight/cmd/mode,"
+      "ecoflight/trajectory/request,ecoflight/trajectory/accepted,ecoflight/trajectory/reply,ecoflight/mission/state,"
+      "ecoflight/recorder/progress";
+  Child watch("cyclone_watch", {ECOFLIGHT_CYCLONE_PEER_BIN, "watch", std::to_string(domain_), prefix_, "4", "170", need}, env_,
+              dir_ / "cyclone_watch.out", dir_ / "cyclone_watch.err");  // 4 = MISSION_LANDED
+  Child launch("launch", {ECOFLIGHT_LAUNCH_BIN, "-c", cfg.string(), "-b", ECOFLIGHT_BUILD_ROOT, "-o", (dir_ / "launch").string(), "--record"},
+               env_, dir_ / "launch.log");
+  const auto wc = watch.wait_for(180);
+  watch.kill_and_reap();
+  EXPECT_EQ(wc.value_or(-1), 0) << watch.log() << watch.err_log() << "\nlaunch:\n" << tail(launch.log());
+  const auto lc = launch.wait_for(120);
+  EXPECT_EQ(lc.value_or(-1), 0) << tail(launch.log());
+  std::map<std::string, long> got;
+  for (const auto& l : lines_of(watch.log())) {
+    std::istringstream in(l);
+    std::string topic;
+    long n = -1;
+    in >> topic >> n;
+    got[topic] = n;
+  }
+  for (const char* t : {"ecoflight/cmd/mode", "ecoflight/trajectory/request", "ecoflight/mission/state", "ecoflight/recorder/progress",
+                        "ecoflight/trajectory/reply", "ecoflight/trajectory/accepted", "ecoflight/plant/state", "ecoflight/energy/state"})
+    EXPECT_GT(got[t], 0) << t << "\n" << watch.log();
+  EXPECT_GE(got["ecoflight/trajectory/reply"], 2) << "the take-off and the landing plan at least";
+  std::cout << "Cyclone reader, whole mission:\n" << watch.log() << std::endl;
+}
+
+TEST_F(ToolsMp, ACycloneReaderGetsTheResumeSnapshotsOfARestart) {
+  // kill -9 the monitor and the regulator of a real-time cruise and start them again: the plant
+  // hands each new instance its snapshot (docs/reliability.md, restart), and Cyclone reads both.
+  Cruise cruise;
+  ASSERT_NO_FATAL_FAILURE(start_cruise(cruise));
+  const fs::path cfg = dir_ / "config.yaml";  // start_cruise's
+  Child watch("cyclone_watch",
+              {ECOFLIGHT_CYCLONE_PEER_BIN, "watch", std::to_string(domain_), prefix_, "-1", "40",
+               "ecoflight/plant/resume/energy_monitor,ecoflight/plant/resume/cruise_regulator"},
+              env_, dir_ / "cyclone_watch.out", dir_ / "cyclone_watch.err");
+  cruise.monitor->signal(SIGKILL);
+  cruise.regulator->signal(SIGKILL);
+  EXPECT_TRUE(cruise.monitor->wait_for(10));
+  EXPECT_TRUE(cruise.regulator->wait_for(10));
+  cruise.monitor = service(ECOFLIGHT_MONITOR_BIN, "energy_monitor_again", cfg);
+  cruise.regulator = service(ECOFLIGHT_REGULATOR_BIN, "cruise_regulator_again", cfg);
+  const auto wc = watch.wait_for(50);
+  watch.kill_and_reap();
+  EXPECT_EQ(wc.value_or(-1), 0) << watch.log() << watch.err_log() << "\nplant:\n" << tail(cruise.plant->log());
+  EXPECT_NE(cruise.monitor->log().find("resumed at step"), std::string::npos) << tail(cruise.monitor->log());
+  std::cout << "Cyclone reader, restart:\n" << watch.log() << std::endl;
+}

@@ -100,7 +100,7 @@ TEST(Config, DumpRoundTripsExactly) {
 // `"a"b"` without escaping. Quotes, backslashes, control characters and non-ASCII bytes must all
 // come back byte for byte.
 TEST(Config, TextValuesSurviveDumpAndLoadByteForByte) {
-  for (const std::string v : {std::string("a\"b"), std::string("a\\b"), std::string("tab\there"), std::string("nl\nx"),
+  for (const std::string& v : {std::string("a\"b"), std::string("a\\b"), std::string("tab\there"), std::string("nl\nx"),
                               std::string("\x01\x7f"), std::string("\xc3\xa9t\xc3\xa9"), std::string("ab\xff\xff"),
                               std::string("# not a comment"), std::string("k: v")}) {
     Config c = default_config();
