@@ -23,10 +23,7 @@ if(TARGET ecoflight-echo)
   target_link_libraries(ecoflight_cyclone_peer PRIVATE ecoflight_cyclone_types CycloneDDS::ddsc m)
   add_dependencies(ecoflight_tools_multiprocess_tests ecoflight_cyclone_peer ecoflight-topics ecoflight-echo ecoflight-status ecoflight-plant ecoflight-energy-monitor
                    ecoflight-cruise-regulator ecoflight-trajectory-optimizer ecoflight-plan-client ecoflight-foxglove-bridge ecoflight-mission)
-  find_program(ECOFLIGHT_NODE node nodejs)
-  if(NOT ECOFLIGHT_NODE)
-    set(ECOFLIGHT_NODE node)  # the bridge's web tests then fail, naming what is missing
-  endif()
+
   target_compile_definitions(ecoflight_tools_multiprocess_tests PRIVATE
     ECOFLIGHT_TOPICS_BIN="$<TARGET_FILE:ecoflight-topics>"
     ECOFLIGHT_CYCLONE_PEER_BIN="$<TARGET_FILE:ecoflight_cyclone_peer>"
@@ -42,7 +39,6 @@ if(TARGET ecoflight-echo)
     ECOFLIGHT_BRIDGE_BIN="$<TARGET_FILE:ecoflight-foxglove-bridge>"
     ECOFLIGHT_LAUNCH_BIN="${PROJECT_SOURCE_DIR}/deploy/local/ecoflight-launch"
     ECOFLIGHT_BUILD_ROOT="${PROJECT_BINARY_DIR}"
-    ECOFLIGHT_NODE_BIN="${ECOFLIGHT_NODE}"
     ECOFLIGHT_WEB_TESTS_DIR="${PROJECT_SOURCE_DIR}/tests/web"
     ECOFLIGHT_TOOLS_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/runs")
   ecoflight_gtest_cases(ecoflight_tools_multiprocess_tests ToolsMp 240 "tools;multiprocess"

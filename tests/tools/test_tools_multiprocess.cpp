@@ -357,7 +357,8 @@ int bridge_port_of(const std::string& echo_out) {
   return 0;
 }
 std::vector<std::string> node_script(const std::string& script, std::vector<std::string> args) {
-  std::vector<std::string> argv{ECOFLIGHT_NODE_BIN, std::string(ECOFLIGHT_WEB_TESTS_DIR) + "/" + script};
+  // node from PATH when the test runs: scripts/setup-web.sh may install it after CMake configured.
+  std::vector<std::string> argv{"/usr/bin/env", "node", std::string(ECOFLIGHT_WEB_TESTS_DIR) + "/" + script};
   argv.insert(argv.end(), args.begin(), args.end());
   return argv;
 }
@@ -393,7 +394,7 @@ TEST_F(ToolsMp, TheOfficialFoxgloveClientDecodesPlantAndEnergyStatesFromTheBridg
     EXPECT_EQ(code.value_or(-1), 0) << tag << ":\n" << c.log() << c.err_log() << "\nbridge:\n" << tail(bridge->log());
     const json j = json::parse(read_file(out), nullptr, false);
     EXPECT_FALSE(j.is_discarded()) << tag << ": no summary in " << out;
-    return j;
+    return j.is_discarded() ? json::object() : j;  // a failed client fails the test, never throws
   };
   // 300 consecutive PlantStates at 100 Hz (every sample: --max-rate 0), with their schema checked
   // field by field, sim_time_ns = step x 10 ms, and no sample after the unsubscribe.
@@ -523,6 +524,10 @@ TEST_F(ToolsMp, ACycloneReaderGetsTheResumeSnapshotsOfARestart) {
   const auto wc = watch.wait_for(50);
   watch.kill_and_reap();
   EXPECT_EQ(wc.value_or(-1), 0) << watch.log() << watch.err_log() << "\nplant:\n" << tail(cruise.plant->log());
+  // The snapshot can reach Cyclone before the new monitor has taken it: its log says when it has.
+  const auto until = Clock::now() + std::chrono::seconds(20);
+  while (cruise.monitor->log().find("resumed at step") == std::string::npos && Clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_NE(cruise.monitor->log().find("resumed at step"), std::string::npos) << tail(cruise.monitor->log());
   std::cout << "Cyclone reader, restart:\n" << watch.log() << std::endl;
 }
