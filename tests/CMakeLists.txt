@@ -15,6 +15,11 @@ if(ECOFLIGHT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(ecoflight_bench_epm bench/bench_epm.cpp)
   target_link_libraries(ecoflight_bench_epm PRIVATE ecoflight::physics benchmark::benchmark ecoflight_warnings)
+  # The Fast DDS ping-pong floor under the lockstep (scripts/bench_pingpong.sh, docs/performance.md).
+  if(TARGET ecoflight_dds)
+    add_executable(ecoflight_bench_pingpong bench/dds_pingpong.cpp)
+    target_link_libraries(ecoflight_bench_pingpong PRIVATE ecoflight::dds ecoflight::idl CLI11::CLI11 ecoflight_warnings)
+  endif()
 endif()
 
 # Per-area suites (co-simulation, optimizer), each in its own folder; tests/support holds helpers

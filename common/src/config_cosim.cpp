@@ -13,6 +13,8 @@ void add_cosim(SchemaBuilder& b) {
   b.text("sim.lockstep_wait_for", EF_FIELD(cosim.sim.lockstep_wait_for),
          "Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator, mission, recorder)");
   b.number("sim.lockstep_timeout_s", EF_FIELD(cosim.sim.lockstep_timeout_s), positive, "s", "Lockstep: wall time to wait for one step's inputs before failing");
+  b.number("sim.lockstep_spin_us", EF_FIELD(cosim.sim.lockstep_spin_us), Range{0.0, 10000.0}, "us",
+           "Lockstep: the plant polls this long for a missing input before it blocks (0: blocks at once; docs/performance.md)");
   b.number("sim.startup_timeout_s", EF_FIELD(cosim.sim.startup_timeout_s), positive, "s", "Lockstep: wall time to wait for step 0's inputs (includes discovery)");
   b.integer("sim.startup_min_plant_readers", EF_FIELD(cosim.sim.startup_min_plant_readers), 0, 1000, "-",
             "Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state");

@@ -286,6 +286,7 @@ bool Pacer::check_lag(std::uint64_t k, Clock::time_point now) {
 
 // -------------------------------------------------------------------------------------- Stats
 
+double Stats::quantile(const std::vector<double>& v, double q) { return percentile(v, q); }
 double Stats::p50_us() const { return percentile(step_us, 0.5); }
 double Stats::p99_us() const { return percentile(step_us, 0.99); }
 double Stats::max_us() const { return step_us.empty() ? 0.0 : *std::max_element(step_us.begin(), step_us.end()); }
@@ -369,6 +370,20 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
             lock.lock();
             continue;
           }
+          if (spin_us_ > 0) {
+            // A short spin before blocking: an input that comes within spin_us_ is taken without
+            // the condition variable's sleep and wake-up (sim.lockstep_spin_us).
+            const auto seen = wakes_.load(std::memory_order_acquire);
+            const auto until = std::min(d.wake, Clock::now() + std::chrono::nanoseconds(static_cast<std::int64_t>(spin_us_ * 1e3)));
+            lock.unlock();
+            while (wakes_.load(std::memory_order_acquire) == seen && Clock::now() < until) {
+#if defined(__x86_64__) || defined(__i386__)
+              __builtin_ia32_pause();
+#endif
+            }
+            lock.lock();
+            if (wakes_.load(std::memory_order_acquire) != seen) continue;  // poll again, still under the lock
+          }
           cv_.wait_until(lock, d.wake);
         }
       } else {
@@ -390,9 +405,14 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
     step_start = now;
     if (final_step && k >= final_step) return finish(Result::Finished, "");
     hooks_.step(k);
+    const auto stepped = Clock::now();
     ++k;
     ++stats_.steps;
     hooks_.publish();
+    if (stats_.step_hook_us.size() < 10'000'000) {
+      stats_.step_hook_us.push_back(std::chrono::duration<double, std::micro>(stepped - now).count());
+      stats_.publish_hook_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - stepped).count());
+    }
     if (lockstep_) {
       std::lock_guard lock(mutex_);
       master_.begin(k, Clock::now());

@@ -55,6 +55,7 @@ sim:
   speed_factor: 1  # [-] Realtime mode: simulated seconds per wall-clock second
   lockstep_wait_for: "energy_monitor,cruise_regulator"  # [-] Lockstep: comma-separated participants whose step-k output the plant waits for (energy_monitor, cruise_regulator, mission, recorder)
   lockstep_timeout_s: 5  # [s] Lockstep: wall time to wait for one step's inputs before failing
+  lockstep_spin_us: 0  # [us] Lockstep: the plant polls this long for a missing input before it blocks (0: blocks at once; docs/performance.md)
   startup_timeout_s: 20  # [s] Lockstep: wall time to wait for step 0's inputs (includes discovery)
   startup_min_plant_readers: 0  # [-] Lockstep: step 0 also waits until this many readers (e.g. monitor + recorder) matched the plant state
   lockstep_resend_s: 0.05  # [s] Lockstep: re-publish the current plant state this long after it while waiting (a lost best-effort sample costs this)

@@ -243,6 +243,7 @@ int run(edds::ServiceContext& ctx) {
   hooks.resend = [&](const std::vector<std::string>&) { publish_resumes(); };
   hooks.silent = [&](const std::string& text) { spdlog::warn("step {}: {}", core.clock().step(), text); };
   lockstep::StepLoop loop(timing, lockstep, core.clock().step_ns(), sim.speed_factor, sim.realtime_max_lag_s, hooks);
+  loop.set_spin_us(sim.lockstep_spin_us);
   if (lockstep) {
     const auto waits = split_list(sim.lockstep_wait_for);
     const bool regulator = std::find(waits.begin(), waits.end(), "cruise_regulator") != waits.end();
@@ -404,6 +405,12 @@ int run(edds::ServiceContext& ctx) {
                st.p99_us(), st.max_us(), st.resends,
                lockstep ? std::string() : fmt::format("; {} real-time re-anchorings ({:.3f} s behind in all)", loop.pacer().reanchors(),
                                                       loop.pacer().lag_lost_s()));
+  // Where the time went: the plant's own work per step, the rest of a step is waiting.
+  using S = lockstep::Stats;
+  spdlog::info("per step: integration and controller p50 {:.1f} us (p99 {:.1f}), publishing p50 {:.1f} us (p99 {:.1f}), the rest of the "
+               "{:.1f} us p50 step waits for the others",
+               S::quantile(st.step_hook_us, 0.5), S::quantile(st.step_hook_us, 0.99), S::quantile(st.publish_hook_us, 0.5),
+               S::quantile(st.publish_hook_us, 0.99), st.p50_us());
   // Where the waiting went: a step that waited counts for what it still missed last.
   if (lockstep) spdlog::info("lockstep waits, by what a step waited for last: {}", st.waited_for_text());
   ctx.heartbeat.progress(s.step, s.sim_time_ns);

@@ -258,7 +258,8 @@ struct FakeRun {
   std::atomic<bool> stop{false};
 };
 
-TEST(StepLoop, LockstepRunsWithThreadedParticipantsAndCountsSteps) {
+/// 200 steps answered from threads; `spin_us` as sim.lockstep_spin_us.
+void threaded_run(double spin_us) {
   FakeRun f;
   StepLoop::Hooks h;
   StepLoop* loop_ptr = nullptr;
@@ -278,6 +279,7 @@ TEST(StepLoop, LockstepRunsWithThreadedParticipantsAndCountsSteps) {
   h.apply_inputs = [] {};
   h.step = [&](std::uint64_t k) { f.stepped = k + 1; };
   StepLoop loop(fast_timing(), true, 10'000'000, 1.0, 1.0, h);
+  loop.set_spin_us(spin_us);
   loop_ptr = &loop;
   loop.add_participant("monitor", 1);
   loop.add_participant("regulator", 5);
@@ -287,25 +289,36 @@ TEST(StepLoop, LockstepRunsWithThreadedParticipantsAndCountsSteps) {
   EXPECT_EQ(r.final_step, 200u);
   EXPECT_EQ(f.stepped.load(), 200u);
   EXPECT_EQ(loop.stats().steps, 200u);
+  EXPECT_EQ(loop.stats().step_hook_us.size(), 200u);  // where the time went, per step
+  EXPECT_EQ(loop.stats().publish_hook_us.size(), 200u);
 }
 
+TEST(StepLoop, LockstepRunsWithThreadedParticipantsAndCountsSteps) { threaded_run(0); }
+
+// sim.lockstep_spin_us: polling before blocking changes how the loop waits, not what it steps.
+TEST(StepLoop, ASpinBeforeBlockingStepsTheSame) { threaded_run(500); }
+
 TEST(StepLoop, ASilentParticipantIsATimeoutNotAHang) {
-  StepLoop::Hooks h;
-  h.publish = [] {};
-  h.apply_inputs = [] {};
-  h.step = [](std::uint64_t) {};
-  Timing t = fast_timing();
-  t.startup_timeout_s = 0.3;
-  StepLoop loop(t, true, 10'000'000, 1.0, 1.0, h);
-  loop.add_participant("monitor", 1);
-  const auto t0 = Clock::now();
-  const auto r = loop.run(0, 10, [] { return false; });
-  const double took = std::chrono::duration<double>(Clock::now() - t0).count();
-  EXPECT_EQ(r.kind, StepLoop::Result::Timeout);
-  EXPECT_NE(r.message.find("monitor (last step none)"), std::string::npos) << r.message;
-  EXPECT_GE(took, 0.3);
-  EXPECT_LT(took, 2.0);
-  EXPECT_GE(loop.stats().resends, 4u);  // re-published every 50 ms while it waited
+  for (const double spin_us : {0.0, 2000.0}) {  // a spin never outlasts the wait it shortens
+    SCOPED_TRACE("spin " + std::to_string(spin_us) + " us");
+    StepLoop::Hooks h;
+    h.publish = [] {};
+    h.apply_inputs = [] {};
+    h.step = [](std::uint64_t) {};
+    Timing t = fast_timing();
+    t.startup_timeout_s = 0.3;
+    StepLoop loop(t, true, 10'000'000, 1.0, 1.0, h);
+    loop.set_spin_us(spin_us);
+    loop.add_participant("monitor", 1);
+    const auto t0 = Clock::now();
+    const auto r = loop.run(0, 10, [] { return false; });
+    const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+    EXPECT_EQ(r.kind, StepLoop::Result::Timeout);
+    EXPECT_NE(r.message.find("monitor (last step none)"), std::string::npos) << r.message;
+    EXPECT_GE(took, 0.3);
+    EXPECT_LT(took, 2.0);
+    EXPECT_GE(loop.stats().resends, 4u);  // re-published every 50 ms while it waited
+  }
 }
 
 TEST(StepLoop, AnEndWithServiceEndsARealTimeRun) {

@@ -15,6 +15,7 @@ struct SimConfig {
   double speed_factor = 1.0;                // realtime: sim seconds per wall second
   std::string lockstep_wait_for = "energy_monitor,cruise_regulator";  // comma-separated participants
   double lockstep_timeout_s = 5.0;          // max wall time waiting for one step's inputs
+  double lockstep_spin_us = 0.0;            // lockstep: poll this long for an input before blocking (0: block at once)
   double startup_timeout_s = 20.0;          // the same for step 0 (includes DDS discovery)
   double lockstep_resend_s = 0.05;          // re-publish the step's state this long after it (best effort) ...
   double lockstep_resend_max_s = 0.05;      // ... and again, each interval twice the last, up to this

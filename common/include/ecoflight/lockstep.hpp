@@ -24,6 +24,7 @@
 #pragma once
 
 #include <chrono>
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -185,6 +186,10 @@ class Pacer {
 /// Step-latency and waiting statistics.
 struct Stats {
   std::vector<double> step_us;  // wall time of every step (bounded)
+  // Where a step's time goes (issue 11): the plant's own work, the rest is waiting for the others.
+  std::vector<double> step_hook_us;     // hooks.step: the integration (CVODE) and the controller
+  std::vector<double> publish_hook_us;  // hooks.publish: serialising and writing the new state
+  static double quantile(const std::vector<double>& v, double q);
   std::uint64_t resends = 0;
   /// Lockstep: the steps that had to wait (a poll found something missing), by what was still
   /// missing at the last such poll, i.e. what the step waited for last: their count and wall time.
@@ -327,10 +332,16 @@ class StepLoop {
     {
       std::lock_guard lock(mutex_);
       f();
+      wakes_.fetch_add(1, std::memory_order_release);
     }
     cv_.notify_all();
   }
-  void notify() { cv_.notify_all(); }
+  void notify() {
+    wakes_.fetch_add(1, std::memory_order_release);
+    cv_.notify_all();
+  }
+  /// Lockstep: poll this long for an input before blocking on the condition variable (0: block).
+  void set_spin_us(double us) { spin_us_ = us; }
 
   /// Steps from `first_step` until `final_step` (0: until stopped) or a failure. `stop` is polled
   /// (signals). Publishes the state of first_step before waiting for it.
@@ -348,6 +359,8 @@ class StepLoop {
   Hooks hooks_;
   std::mutex mutex_;
   std::condition_variable cv_;
+  std::atomic<std::uint64_t> wakes_{0};  // every locked() / notify(): what a spinning loop watches
+  double spin_us_ = 0.0;
   Stats stats_;
 };
 
