@@ -10,16 +10,11 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BROWSER=0
 [ "${1:-}" = --browser ] && BROWSER=1
 
-missing=()
-command -v npm >/dev/null || missing+=(nodejs npm)
-[ $BROWSER -eq 1 ] && [ ! -x /usr/bin/chromium ] && missing+=(chromium)
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "ecoflight: installing ${missing[*]} (the live view's tests)" >&2
-  SUDO=""
-  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
-fi
+wanted=()
+# Debian's nodejs and npm only where no npm is there (a machine may have another Node.js build).
+command -v npm >/dev/null || wanted+=(nodejs npm)
+[ $BROWSER -eq 1 ] && wanted+=(chromium)
+[ ${#wanted[@]} -eq 0 ] || "$ROOT/scripts/apt-install.sh" "the live view" "${wanted[@]}"
 for d in services/foxglove_bridge/web tests/web; do
   stamp=$ROOT/$d/node_modules/.package-lock.json
   # npm ci only when node_modules is missing or older than the lock file.

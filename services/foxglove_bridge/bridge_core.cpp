@@ -59,8 +59,7 @@ void LatencyStats::add(double latency_s) {
   if (kept_.size() < kKeep) {
     kept_.push_back(latency_s);
   } else {
-    // Deterministic thinning: replace a slot chosen by the sample count.
-    kept_[count_ % kKeep] = latency_s;
+    kept_[count_ % kKeep] = latency_s;  // a ring: the oldest kept sample goes
   }
 }
 

@@ -4,7 +4,8 @@
 //   writer for `gone_after_s`, so a restarting service does not make clients resubscribe.
 // - Throttle: at most `rate_hz` forwarded samples per second per topic and vehicle (0 = all), so a
 //   lockstep run at 2,000 steps/s does not flood a browser.
-// - LatencyStats: DDS delivery latency (the writer's source timestamp to the bridge), p50/p99/max.
+// - LatencyStats: DDS delivery latency (the writer's source timestamp to the bridge): p50/p99 of
+//   the newest 100,000 samples, max of all.
 #pragma once
 
 #include <chrono>
@@ -66,7 +67,7 @@ class LatencyStats {
   double quantile(double q) const;
 
  private:
-  std::vector<double> kept_;  // a bounded reservoir (every k-th sample once full)
+  std::vector<double> kept_;  // the newest 100,000 samples (a ring once full); count_ and max_ cover all
   std::uint64_t count_ = 0;
   double max_ = 0;
 };

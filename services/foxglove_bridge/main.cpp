@@ -27,6 +27,7 @@
 #include "discovery.hpp"
 #include "ecoflight/dds/service.hpp"
 #include "ecoflight/exit_codes.hpp"
+#include "ecoflight/sim_clock.hpp"  // split_list
 #include "protocol.hpp"
 #include "ws_server.hpp"
 
@@ -93,19 +94,6 @@ struct Bridged {
   std::unique_ptr<Forwarder> forwarder;
 };
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s + ",") {
-    if (c == ',') {
-      if (!cur.empty()) out.push_back(cur);
-      cur.clear();
-    } else if (c != ' ') {
-      cur.push_back(c);
-    }
-  }
-  return out;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -163,15 +151,7 @@ int main(int argc, char** argv) {
             auto& b = bridged[ch.topic];
             if (!b.reader) {
               auto* t = ctx.participant.topic_of_type(ch.topic, fdds::TypeSupport(type.make_pubsub()));
-              fdds::DataReaderQos rq = ctx.participant.raw_subscriber()->get_default_datareader_qos();
-              rq.reliability().kind = ch.qos.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-              rq.durability().kind = ch.qos.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-              rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-              rq.history().depth = 8;
-              rq.resource_limits().max_instances = 4096;
-              rq.resource_limits().max_samples_per_instance = 8;
-              rq.resource_limits().max_samples = 4096 * 8;
-              rq.resource_limits().allocated_samples = 64;
+              const auto rq = tools::tool_reader_qos(ctx.participant.raw_subscriber()->get_default_datareader_qos(), ch.qos, 8);
               b.forwarder = std::make_unique<Forwarder>(type, *server, rate_hz);
               b.reader = ctx.participant.raw_subscriber()->create_datareader(t, rq, b.forwarder.get());
               if (!b.reader) throw edds::DdsError("cannot create a DataReader on topic '" + ch.topic + "'");

@@ -64,6 +64,8 @@ class ClientSubscriptions {
   }
   /// The client's subscription id on `channel`, if it subscribed.
   std::optional<std::uint32_t> subscription(std::uint32_t channel) const;
+  /// channel id -> subscription id, every subscription of this client.
+  const std::map<std::uint32_t, std::uint32_t>& by_channel() const { return by_channel_; }
   /// A channel went away: its subscription ends.
   void channel_removed(std::uint32_t channel);
   std::size_t size() const { return by_sub_.size(); }

@@ -102,7 +102,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (const auto sub = subs_.subscription(channel))
       send(std::make_shared<const std::string>(message_data(*sub, t_ns, payload)), true, true);
   }
-  bool subscribes(std::uint32_t channel) const { return subs_.subscription(channel).has_value(); }
+  const ClientSubscriptions& subscriptions() const { return subs_; }
   void channel_removed(std::uint32_t channel) { subs_.channel_removed(channel); }
   void close() {
     closed_ = true;
@@ -202,11 +202,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
 void Server::Impl::refresh_subscribed() {
   std::set<std::uint32_t> now;
-  for (const auto& s : sessions) {
-    std::lock_guard l(m);
-    for (const auto& c : channels.all())
-      if (s->subscribes(c.id)) now.insert(c.id);
-  }
+  for (const auto& s : sessions)
+    for (const auto& [channel, sub] : s->subscriptions().by_channel()) now.insert(channel);
   std::lock_guard l(m);
   subscribed = std::move(now);
 }

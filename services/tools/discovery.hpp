@@ -4,10 +4,12 @@
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
 #include <fastdds/rtps/builtin/data/ReaderProxyData.h>
 #include <fastdds/rtps/builtin/data/WriterProxyData.h>
 
+#include <algorithm>
 #include <functional>
 #include <mutex>
 #include <sstream>
@@ -24,6 +26,23 @@ struct GraphEvent {
   Endpoint endpoint;             // for an endpoint
   std::string participant_name;  // of the participant (or the endpoint's)
 };
+
+/// The DataReader QoS of a tool (ecoflight-echo, the Foxglove bridge) that reads a topic whose
+/// writers announced `q` (matching_reader_qos): their reliability and durability, keep last
+/// `depth` per instance, and room for every vehicle and service instance (ServiceStatus is keyed
+/// by both), so no small instance limit drops samples.
+inline eprosima::fastdds::dds::DataReaderQos tool_reader_qos(eprosima::fastdds::dds::DataReaderQos rq, const EndpointQos& q, int depth) {
+  namespace fdds = eprosima::fastdds::dds;
+  rq.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  rq.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  rq.history().depth = depth;
+  rq.resource_limits().max_instances = 4096;
+  rq.resource_limits().max_samples_per_instance = depth;
+  rq.resource_limits().max_samples = 4096 * depth;
+  rq.resource_limits().allocated_samples = std::min(depth, 64);
+  return rq;
+}
 
 class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListener {
  public:

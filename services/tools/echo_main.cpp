@@ -154,16 +154,7 @@ int main(int argc, char** argv) {
     if (durability != "auto") qos.transient_local = durability == "transient-local";
 
     auto* t = participant.topic_of_type(topic, fdds::TypeSupport(type->make_pubsub()));
-    fdds::DataReaderQos rq = participant.raw_subscriber()->get_default_datareader_qos();
-    rq.reliability().kind = qos.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-    rq.durability().kind = qos.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    rq.history().depth = depth;
-    // Every vehicle and service instance (ServiceStatus is keyed by both): no small instance limit.
-    rq.resource_limits().max_instances = 4096;
-    rq.resource_limits().max_samples_per_instance = depth;
-    rq.resource_limits().max_samples = 4096 * depth;
-    rq.resource_limits().allocated_samples = std::min(depth, 64);
+    fdds::DataReaderQos rq = tools::tool_reader_qos(participant.raw_subscriber()->get_default_datareader_qos(), qos, depth);
     if (qos.reliable) rq.reliable_reader_qos().times.heartbeatResponseDelay = seconds(settings.reliable.heartbeat_response_delay_s);
 
     Printer printer(*type, format == "csv", vehicle, count, rate_hz);

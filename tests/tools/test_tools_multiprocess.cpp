@@ -80,6 +80,8 @@ class ToolsMp : public ::testing::Test {
   void start_cruise(Cruise& c);
   /// ecoflight-foxglove-bridge on a free port, up; returns the port (0 after a failure).
   int start_bridge(std::unique_ptr<Child>& bridge, const std::vector<std::string>& args);
+  /// Waits until a bridge (started by anyone) is up; its port, from its heartbeat (0 after a failure).
+  int running_bridge_port();
   /// Waits on the services' heartbeats (DDS): every named one up.
   void wait_up(const std::string& services) {
     const ToolRun r = tool(ECOFLIGHT_STATUS_BIN, {"--wait", services, "--timeout", "30", "-q"}, "status_wait", 40);
@@ -368,6 +370,10 @@ int ToolsMp::start_bridge(std::unique_ptr<Child>& bridge, const std::vector<std:
   std::vector<std::string> argv{ECOFLIGHT_BRIDGE_BIN, "--port", "0"};
   argv.insert(argv.end(), args.begin(), args.end());
   bridge = std::make_unique<Child>("foxglove_bridge", argv, env_, dir_ / "foxglove_bridge.log");
+  return running_bridge_port();
+}
+
+int ToolsMp::running_bridge_port() {
   wait_up("foxglove_bridge");
   if (HasFatalFailure()) return 0;
   const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"status", "--count", "30", "--timeout", "10"}, "echo_bridge_status", 20);
@@ -425,12 +431,9 @@ TEST_F(ToolsMp, TheDashboardDrawsTheWholeMissionLiveInHeadlessChromium) {
   std::vector<std::string> argv{ECOFLIGHT_LAUNCH_BIN, "-b", ECOFLIGHT_BUILD_ROOT, "-o", (dir_ / "launch").string(), "--bridge", "0",
                                 "--bridge-linger", "3"};
   Child launch("launch", argv, env_, dir_ / "launch.log");
-  wait_up("foxglove_bridge");
-  ASSERT_FALSE(HasFatalFailure()) << tail(launch.log());
-  const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"status", "--count", "30", "--timeout", "10"}, "echo_bridge_status", 20);
-  const int port = bridge_port_of(e.out);
-  ASSERT_GT(port, 0) << e.out << e.err;
-  const fs::path shot = dir_ / "dashboard.png", summary = dir_ / "dashboard.json";
+  const int port = running_bridge_port();
+  ASSERT_GT(port, 0) << tail(launch.log());
+  const fs::path shot = dir_ / "dashboard.png";
   Child page("dashboard",
              node_script("dashboard_screenshot.mjs", {"--url", "http://127.0.0.1:" + std::to_string(port) + "/", "--out", shot.string(),
                                                       "--min-points", "200", "--until-phase", "MISSION_LANDED", "--timeout", "150"}),
@@ -438,7 +441,6 @@ TEST_F(ToolsMp, TheDashboardDrawsTheWholeMissionLiveInHeadlessChromium) {
   const auto page_code = page.wait_for(180);
   page.kill_and_reap();
   EXPECT_EQ(page_code.value_or(-1), 0) << page.log() << page.err_log() << "\nlaunch:\n" << tail(launch.log());
-  std::ofstream(summary) << page.log();
   const auto code = launch.wait_for(120);
   EXPECT_EQ(code.value_or(-1), 0) << tail(launch.log());
   EXPECT_TRUE(fs::exists(shot) && fs::file_size(shot) > 20'000) << shot;
