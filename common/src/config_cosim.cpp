@@ -56,6 +56,9 @@ void add_cosim(SchemaBuilder& b) {
   b.boolean("dds.type_information", EF_FIELD(cosim.dds.type_information),
             "Announce XTypes type information in discovery: on for Fast DDS-only tooling, off for mixed vendors (Cyclone DDS 0.10 "
             "rejects it) (env ECOFLIGHT_DDS_TYPE_INFORMATION = 0 or 1 overrides)");
+  b.choice("dds.data_sharing", EF_FIELD(cosim.dds.data_sharing), {"auto", "off"},
+           "Fast DDS data-sharing delivery between local processes: auto (where the QoS allows it) or off (the shared-memory "
+           "transport copies instead) (env ECOFLIGHT_DDS_DATA_SHARING overrides)");
   b.choice("dds.log_level", EF_FIELD(cosim.dds.log_level), {"trace", "debug", "info", "warn", "error", "off"},
            "Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)");
   // plant

@@ -157,11 +157,20 @@ int run(edds::ServiceContext& ctx) {
   // The monitor's states matter only for the final totals: subscribe once the landing starts (the
   // final tick waits for its step's state, which the monitor re-sends while the plant waits), so
   // the cruise's 50,000 samples are not delivered to this process for nothing.
-  bool energy_reader = false;
+  // With DDS-Security, Fast DDS 2.9 sometimes never delivers to a reader created mid-run (about 1
+  // secured mission in 8: the monitor re-sent its state for 300 s, and nothing came; docs/security.md).
+  // A reader that got nothing within kEnergyReaderPatience_s is therefore made again, with a new GUID
+  // and a new key exchange, and that is logged. The monitor publishes every step and repeats its state
+  // whenever the plant re-sends, so a working reader gets a sample within a few milliseconds.
+  constexpr double kEnergyReaderPatience_s = 3.0;
+  eprosima::fastdds::dds::DataReader* energy_reader = nullptr;
+  Clock::time_point energy_reader_since{};
+  bool energy_received = false;
+  int energy_reader_remade = 0;
   auto subscribe_energy = [&] {
     if (energy_reader) return;
-    energy_reader = true;
-    P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
+    energy_reader_since = Clock::now();
+    energy_reader = P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
       EnergyView v{e.step(), e.sim_time_ns(), e.energy_eq28_J(), e.energy_phase_eq28_J(), e.energy_cruise_epm_J(),
                    e.usable_energy_left_fraction(), e.state_of_charge(), e.total_power_eq28_W()};
       in.push([&] {
@@ -337,6 +346,19 @@ int run(edds::ServiceContext& ctx) {
     for (const auto& [id, rel] : acks)
       if (auto it = sent.find(id); it != sent.end() && std::find(it->second.begin(), it->second.end(), rel) != it->second.end())
         unacked.erase(id);
+    if (!energies.empty()) energy_received = true;
+    if (energy_reader && !energy_received && energy_reader_remade < 5 &&
+        Clock::now() - energy_reader_since > std::chrono::duration<double>(kEnergyReaderPatience_s)) {
+      eprosima::fastdds::dds::SubscriptionMatchedStatus st;
+      energy_reader->get_subscription_matched_status(st);
+      ++energy_reader_remade;
+      spdlog::warn("the energy-state reader got nothing in {:.0f} s (matched writers: {}); making it again ({} of at most 5){}",
+                   kEnergyReaderPatience_s, st.current_count, energy_reader_remade,
+                   energy_reader_remade == 5 ? "; is the energy monitor running?" : "");
+      P.delete_reader(energy_reader);
+      energy_reader = nullptr;
+      subscribe_energy();
+    }
     for (const auto& e : energies) handle(core.on_energy(e));
     for (auto& [rep, rel] : replies) {
       const auto it = sent.find(rep.request_id);

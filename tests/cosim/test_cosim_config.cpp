@@ -78,6 +78,20 @@ TEST(DdsSettings, EnvironmentOverridesConfig) {
   EXPECT_EQ(plain.topic_prefix, "cfg/");
 }
 
+// Each value of environment variable `name` is a DdsError that names it; the variable is unset after.
+void expect_rejected(const DdsConfig& d, const char* name, std::initializer_list<const char*> bad_values) {
+  for (const char* bad : bad_values) {
+    ::setenv(name, bad, 1);
+    try {
+      dds::resolve_settings(d);
+      ADD_FAILURE() << name << "='" << bad << "' accepted";
+    } catch (const dds::DdsError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+  ::unsetenv(name);
+}
+
 // Issue 10: XTypes type information is a deployment setting (off by default, for Cyclone DDS).
 TEST(DdsSettings, TypeInformationIsOffByDefaultAndSetByConfigOrEnvironment) {
   DdsConfig d;
@@ -90,16 +104,28 @@ TEST(DdsSettings, TypeInformationIsOffByDefaultAndSetByConfigOrEnvironment) {
   ::setenv("ECOFLIGHT_DDS_TYPE_INFORMATION", "1", 1);
   d.type_information = false;
   EXPECT_TRUE(dds::resolve_settings(d).type_information);
-  for (const char* bad : {"", "2", "yes", "true"}) {
-    ::setenv("ECOFLIGHT_DDS_TYPE_INFORMATION", bad, 1);
-    try {
-      dds::resolve_settings(d);
-      ADD_FAILURE() << "'" << bad << "' accepted";
-    } catch (const dds::DdsError& e) {
-      EXPECT_NE(std::string(e.what()).find("ECOFLIGHT_DDS_TYPE_INFORMATION"), std::string::npos) << e.what();
-    }
+  expect_rejected(d, "ECOFLIGHT_DDS_TYPE_INFORMATION", {"", "2", "yes", "true"});
+}
+
+// Issue 11: data-sharing delivery is a deployment setting (auto by default, off measured faster).
+TEST(DdsSettings, DataSharingIsAutoByDefaultAndSetByConfigOrEnvironment) {
+  DdsConfig d;
+  EXPECT_TRUE(dds::resolve_settings(d).data_sharing);
+  EXPECT_EQ(load_config_string("version: 1\ndds: {data_sharing: off}\n").cosim.dds.data_sharing, "off");
+  d.data_sharing = "off";
+  EXPECT_FALSE(dds::resolve_settings(d).data_sharing);
+  ::setenv("ECOFLIGHT_DDS_DATA_SHARING", "auto", 1);
+  EXPECT_TRUE(dds::resolve_settings(d).data_sharing);
+  d.data_sharing = "auto";
+  ::setenv("ECOFLIGHT_DDS_DATA_SHARING", "off", 1);
+  EXPECT_FALSE(dds::resolve_settings(d).data_sharing);
+  expect_rejected(d, "ECOFLIGHT_DDS_DATA_SHARING", {"", "on", "OFF", "0"});
+  try {
+    load_config_string("version: 1\ndds: {data_sharing: on}\n");
+    ADD_FAILURE() << "data_sharing: on accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("dds.data_sharing"), std::string::npos) << e.what();
   }
-  ::unsetenv("ECOFLIGHT_DDS_TYPE_INFORMATION");
 }
 
 // Issue 9: an ECOFLIGHT_* override that is set must be valid, empty included; the error names it.

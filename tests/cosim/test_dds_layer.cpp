@@ -68,6 +68,50 @@ TEST(DdsLayer, ReaderSeesOnlyItsVehicle) {
   EXPECT_EQ(got.vehicles, std::set<std::uint32_t>{2u});
 }
 
+// The mission's recovery from a mid-run reader that never gets data (docs/security.md): the reader
+// is deleted and made again. The deleted one's callback runs no more; the new one gets samples.
+// With dds.data_sharing off (issue 11) on both sides, samples still arrive.
+TEST(DdsLayer, AReaderDeletedAndMadeAgainReceivesAndTheOldOneStops) {
+  auto s1 = test_settings(1), s2 = test_settings(1);
+  s1.topic_prefix += "remake/", s2.topic_prefix += "remake/";
+  s1.data_sharing = s2.data_sharing = false;
+  dds::Participant pub(s1, "test-remake-pub");
+  dds::Participant sub(s2, "test-remake-sub");
+  auto w = pub.writer<ecoflight::PlantStatePubSubType>(dds::topic::kPlantState, dds::QosClass::Telemetry);
+  Collected first, second;
+  const auto count_into = [](Collected& c) {
+    return [&c](const ecoflight::PlantState&) {
+      std::lock_guard lock(c.m);
+      ++c.count;
+      c.cv.notify_all();
+    };
+  };
+  dds::ReaderScope scope(sub);
+  auto* r = sub.reader<ecoflight::PlantStatePubSubType>(dds::topic::kPlantState, dds::QosClass::Telemetry, count_into(first));
+  ASSERT_NE(r, nullptr);
+  ecoflight::PlantState st;
+  st.vehicle_id(1);
+  // Best effort: write until the reader has one (it matches after discovery), 10 s at most.
+  const auto write_until = [&](Collected& c) {
+    for (int i = 0; i < 400; ++i) {
+      w.write(st);
+      std::unique_lock lock(c.m);
+      if (c.cv.wait_for(lock, std::chrono::milliseconds(25), [&] { return c.count > 0; })) return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(write_until(first)) << "no sample reached the first reader";
+  sub.delete_reader(r);
+  const std::size_t before = [&] {
+    std::lock_guard lock(first.m);
+    return first.count;
+  }();
+  sub.reader<ecoflight::PlantStatePubSubType>(dds::topic::kPlantState, dds::QosClass::Telemetry, count_into(second));
+  EXPECT_TRUE(write_until(second)) << "no sample reached the reader made again";
+  std::lock_guard lock(first.m);
+  EXPECT_EQ(first.count, before) << "the deleted reader's callback still ran";
+}
+
 TEST(DdsLayer, LatchedStatusOfManyVehiclesReachesALateReader) {
   // More vehicles than Fast DDS' default instance limit (10): all must arrive.
   constexpr std::uint32_t kVehicles = 24;

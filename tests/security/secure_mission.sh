@@ -22,7 +22,10 @@ for mode in plain secure; do
   "$L" -b "$BUILD" -o "$WORK/$mode" "${args[@]}" > "$WORK/$mode.out" 2> "$WORK/$mode.err"
   rc=$?
   echo "$mode: exit $rc in $((SECONDS - t0)) s; $(grep -h 'throughput:' "$WORK/$mode/logs/plant.log" | sed 's/.*throughput: //')"
-  [ $rc -eq 0 ] || { echo "FAIL: the $mode mission exited $rc"; tail -20 "$WORK/$mode.err"; fail=1; }
+  if [ $rc -ne 0 ]; then
+    echo "FAIL: the $mode mission exited $rc"; tail -40 "$WORK/$mode.err"; fail=1
+    for f in "$WORK/$mode"/logs/*.log; do echo "--- $f (last lines)"; tail -6 "$f"; done
+  fi
   grep -q '^outcome,landed$' "$WORK/$mode/report/summary.csv" 2>/dev/null || { echo "FAIL: the $mode mission did not land"; fail=1; }
 done
 [ -s "$WORK/pki/plant/permissions.p7s" ] || { echo "FAIL: the launcher made no credentials in $WORK/pki"; fail=1; }

@@ -47,6 +47,10 @@ struct DdsConfig {
   // DDS-only tooling that discovers types, off (default) for mixed vendors: Cyclone DDS 0.10
   // rejects Fast DDS 2.9's (docs/tooling.md). Env ECOFLIGHT_DDS_TYPE_INFORMATION overrides.
   bool type_information = false;
+  // Fast DDS data-sharing delivery between local processes: auto (Fast DDS' default: used where
+  // the QoS allows it) or off (the shared-memory transport's copy instead). Env
+  // ECOFLIGHT_DDS_DATA_SHARING overrides (docs/performance.md measures both).
+  std::string data_sharing = "auto";
 };
 
 /// `plant.wind`: steady wind plus a seeded, reproducible train of discrete 1-cosine gusts.

@@ -98,6 +98,13 @@ Settings resolve_settings(const DdsConfig& dds) {
   s.reliable = ReliableTimes{dds.reliable_heartbeat_period_s, dds.nack_response_delay_s, dds.heartbeat_response_delay_s};
   s.type_information = dds.type_information;
   if (auto v = env_integer<int>("ECOFLIGHT_DDS_TYPE_INFORMATION", 0, 1)) s.type_information = *v == 1;
+  std::string sharing = dds.data_sharing;
+  if (const char* e = std::getenv("ECOFLIGHT_DDS_DATA_SHARING")) {
+    sharing = e;
+    if (sharing != "auto" && sharing != "off")
+      throw DdsError("environment variable ECOFLIGHT_DDS_DATA_SHARING='" + sharing + "' is not one of auto, off");
+  }
+  s.data_sharing = sharing == "auto";
   if (const char* l = std::getenv("ECOFLIGHT_LOG_LEVEL")) {
     const std::string level = l;
     // The levels of the dds.log_level key (its schema checks the config's value).
@@ -196,6 +203,14 @@ Participant::Participant(const Settings& settings, const std::string& name, fdds
 }
 
 Participant::~Participant() { close(); }
+
+void Participant::delete_reader(fdds::DataReader* reader) {
+  const auto it = std::find_if(listeners_.begin(), listeners_.end(), [&](const auto& l) { return l.first == reader; });
+  if (!subscriber_ || it == listeners_.end()) return;
+  reader->set_listener(nullptr);
+  subscriber_->delete_datareader(reader);
+  listeners_.erase(it);
+}
 
 void Participant::delete_readers() {
   if (!subscriber_) return;

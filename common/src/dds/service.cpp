@@ -1,6 +1,7 @@
 #include "ecoflight/dds/service.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <iostream>
@@ -96,7 +97,10 @@ int run_service(const std::string& service, const std::string& description, int 
     if (received_signal()) spdlog::info("signal {} received, shutting down", received_signal());
     heartbeat.finish(final_state, detail.empty() ? "exit code " + std::to_string(code) : detail, code);
     participant.close();
-    spdlog::info("stopped with exit code {}", code);
+    // Peak resident set of the whole process (issue 11: <= 64 MB per service), kernel's ru_maxrss in KiB.
+    rusage ru{};
+    ::getrusage(RUSAGE_SELF, &ru);
+    spdlog::info("stopped with exit code {}; peak RSS {:.1f} MB", code, static_cast<double>(ru.ru_maxrss) / 1024.0);
     return code;
   } catch (const ConfigError& e) {
     spdlog::error("config: {}", e.what());

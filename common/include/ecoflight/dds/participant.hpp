@@ -56,6 +56,7 @@ struct Settings {
   std::string log_level = "info";
   ReliableTimes reliable;
   bool type_information = false;  // dds.type_information, env ECOFLIGHT_DDS_TYPE_INFORMATION
+  bool data_sharing = true;       // dds.data_sharing (auto: true, off: false), env ECOFLIGHT_DDS_DATA_SHARING
 };
 
 /// Applies the environment overrides to `dds`. A variable that is set must be valid: empty (except
@@ -210,6 +211,7 @@ class Participant {
   Writer<typename PST::type> writer(const std::string& suffix, QosClass qos, int instances_per_vehicle = 1, int depth = 0) {
     auto* t = topic<PST>(suffix);
     auto q = writer_qos(publisher_->get_default_datawriter_qos(), qos, settings_.max_vehicles, instances_per_vehicle, settings_.reliable);
+    if (!settings_.data_sharing) q.data_sharing().off();
     if (depth > 0) {
       const int instances = q.resource_limits().max_instances;
       q.history().depth = depth;
@@ -222,21 +224,25 @@ class Participant {
     return Writer<typename PST::type>(w);
   }
 
-  /// Samples of this participant's vehicle only (all vehicles when `all_vehicles`).
+  /// Samples of this participant's vehicle only (all vehicles when `all_vehicles`). Returns the
+  /// reader (for delete_reader() and its matched status); the participant owns it.
   template <class PST>
-  void reader(const std::string& suffix, QosClass qos, typename Reader<typename PST::type>::Callback cb,
+  eprosima::fastdds::dds::DataReader* reader(const std::string& suffix, QosClass qos, typename Reader<typename PST::type>::Callback cb,
               int instances_per_vehicle = 1, bool all_vehicles = false, int depth = 0) {
-    add_reader<PST>(suffix, qos, std::make_unique<Reader<typename PST::type>>(vehicle_filter(all_vehicles), std::move(cb)),
-                    instances_per_vehicle, depth);
+    return add_reader<PST>(suffix, qos, std::make_unique<Reader<typename PST::type>>(vehicle_filter(all_vehicles), std::move(cb)),
+                           instances_per_vehicle, depth);
   }
   /// The same, with each sample's SampleInfo (request/reply correlation by sample identity).
   template <class PST>
-  void reader_with_info(const std::string& suffix, QosClass qos, typename Reader<typename PST::type>::InfoCallback cb,
+  eprosima::fastdds::dds::DataReader* reader_with_info(const std::string& suffix, QosClass qos, typename Reader<typename PST::type>::InfoCallback cb,
                         int instances_per_vehicle = 1, bool all_vehicles = false, int depth = 0) {
-    add_reader<PST>(suffix, qos, std::make_unique<Reader<typename PST::type>>(vehicle_filter(all_vehicles), std::move(cb)),
-                    instances_per_vehicle, depth);
+    return add_reader<PST>(suffix, qos, std::make_unique<Reader<typename PST::type>>(vehicle_filter(all_vehicles), std::move(cb)),
+                           instances_per_vehicle, depth);
   }
 
+  /// Deletes one reader made by reader() or reader_with_info(), and its listener (not from that
+  /// listener's own callback).
+  void delete_reader(eprosima::fastdds::dds::DataReader* reader);
   /// Deletes every reader (and its listener). Call before the state the callbacks use goes away;
   /// ReaderScope does it on scope exit.
   void delete_readers();
@@ -248,15 +254,16 @@ class Participant {
     return all_vehicles ? std::nullopt : std::optional<std::uint32_t>(settings_.vehicle_id);
   }
   template <class PST>
-  void add_reader(const std::string& suffix, QosClass qos, std::unique_ptr<Reader<typename PST::type>> listener,
-                  int instances_per_vehicle, int depth) {
+  eprosima::fastdds::dds::DataReader* add_reader(const std::string& suffix, QosClass qos, std::unique_ptr<Reader<typename PST::type>> listener,
+                                                 int instances_per_vehicle, int depth) {
     auto* t = topic<PST>(suffix);
-    auto* r = subscriber_->create_datareader(
-        t, reader_qos(subscriber_->get_default_datareader_qos(), qos, settings_.max_vehicles, instances_per_vehicle, depth,
-                   settings_.reliable),
-        listener.get());
+    auto q = reader_qos(subscriber_->get_default_datareader_qos(), qos, settings_.max_vehicles, instances_per_vehicle, depth,
+                        settings_.reliable);
+    if (!settings_.data_sharing) q.data_sharing().off();
+    auto* r = subscriber_->create_datareader(t, q, listener.get());
     if (!r) throw DdsError("cannot create a DataReader on topic '" + t->get_name() + "'");
-    listeners_.push_back(std::move(listener));
+    listeners_.emplace_back(r, std::move(listener));
+    return r;
   }
   template <class PST>
   eprosima::fastdds::dds::Topic* topic(const std::string& suffix);
@@ -267,7 +274,7 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
-  std::vector<std::unique_ptr<eprosima::fastdds::dds::DataReaderListener>> listeners_;
+  std::vector<std::pair<eprosima::fastdds::dds::DataReader*, std::unique_ptr<eprosima::fastdds::dds::DataReaderListener>>> listeners_;
 };
 
 /// Deletes the participant's readers when it goes out of scope: declare it after the objects the

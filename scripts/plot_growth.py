@@ -1,0 +1,90 @@
+#!/usr/bin/env python3
+"""Plots of scripts/bench_growth.sh: optimizer time against N, lockstep throughput against vehicles.
+
+usage: plot_growth.py RESULTS_DIR FIGURES_DIR
+"""
+import csv
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def number(text):
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return None
+
+
+def plot_optimizer(results, figures):
+    data = rows(f"{results}/growth_optimizer.csv")
+    n = [int(r["nodes"]) for r in data]
+    cold = [number(r["solve_time_s"]) for r in data]
+    warm = [number(r["warm_solve_time_s"]) for r in data]
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    ax.loglog(n, cold, "o-", label="landing, cold (coarse start + N nodes)")
+    ax.loglog(n, warm, "s-", label="warm re-solve from t = 1 s")
+    ref = [c for c in cold if c]
+    if ref:
+        ax.loglog(n, [cold[0] * x / n[0] for x in n], ":", color="grey", label="linear in N (from N = 125)")
+    ax.axhline(0.05, color="tab:red", lw=0.8, ls="--", label="warm target 50 ms")
+    ax.axhline(0.3, color="tab:orange", lw=0.8, ls="--", label="cold target 0.3 s")
+    for x, c, r in zip(n, cold, data):
+        if c:
+            ax.annotate(f"{r['iterations']} it", (x, c), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.set_xlabel("collocation nodes N")
+    ax.set_ylabel("solve time [s]")
+    ax.set_title("Trajectory optimizer: landing solve time against N")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(f"{figures}/growth_optimizer.png", dpi=120)
+
+
+def plot_vehicles(results, figures):
+    data = rows(f"{results}/growth_vehicles.csv")
+    per = defaultdict(list)
+    for r in data:
+        v = number(r["steps_per_s"])
+        if v is not None:
+            per[int(r["vehicles"])].append(v)
+    vs = sorted(per)
+    mean = [sum(per[v]) / len(per[v]) for v in vs]
+    total = [sum(per[v]) for v in vs]
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    ax.plot(vs, total, "o-", label="all plants together [steps/s]")
+    ax.plot(vs, mean, "s-", label="one plant (mean) [steps/s]")
+    for v in vs:
+        ax.plot([v] * len(per[v]), per[v], ".", color="grey")
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(vs, [str(v) for v in vs])
+    ax.set_xlabel("vehicles on one domain (each: plant, monitor, regulator)")
+    ax.set_ylabel("lockstep steps/s")
+    ax.set_title("Lockstep throughput against the number of vehicles (2 cores)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(f"{figures}/growth_vehicles.png", dpi=120)
+
+
+def main():
+    results, figures = sys.argv[1], sys.argv[2]
+    import os
+
+    if os.path.exists(f"{results}/growth_optimizer.csv"):
+        plot_optimizer(results, figures)
+    if os.path.exists(f"{results}/growth_vehicles.csv"):
+        plot_vehicles(results, figures)
+
+
+if __name__ == "__main__":
+    main()
