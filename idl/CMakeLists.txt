@@ -19,7 +19,9 @@ add_custom_command(
   OUTPUT ${ECOFLIGHT_IDL_SOURCES} ${ECOFLIGHT_IDL_HEADERS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${ECOFLIGHT_IDL_OUT}
   COMMAND ${FASTDDSGEN} -replace -typeobject -d ${ECOFLIGHT_IDL_OUT} ${ECOFLIGHT_IDL}
-  DEPENDS ${ECOFLIGHT_IDL}
+  # The type registration once per type instead of in every sample's constructor (the script says why).
+  COMMAND ${CMAKE_COMMAND} -DFILE=${ECOFLIGHT_IDL_OUT}/ecoflight.cxx -P ${CMAKE_CURRENT_SOURCE_DIR}/register_once.cmake
+  DEPENDS ${ECOFLIGHT_IDL} ${CMAKE_CURRENT_SOURCE_DIR}/register_once.cmake
   COMMENT "fastddsgen: generating DDS types from ecoflight.idl"
   VERBATIM)
 

@@ -5,7 +5,8 @@
 #              solve as the tool reports it, iterations, peak RSS);
 #   vehicles:  the lockstep Fig. 7 cruise with V = 1, 2, 4, 8 vehicles on one DDS domain, each its own
 #              plant, energy monitor and cruise regulator (ECOFLIGHT_VEHICLE_ID), all at once; every
-#              plant's steps/s.
+#              plant's steps/s; once with all vehicles on the same topics, once with a topic prefix
+#              per vehicle (GROWTH_VEHICLES="1 2" picks the counts).
 # Writes OUT/growth_optimizer.csv and OUT/growth_vehicles.csv, then the plots
 # docs/figures/growth_optimizer.png and docs/figures/growth_vehicles.png (scripts/plot_growth.py).
 # Usage: scripts/bench_growth.sh [BUILD_DIR] [OUT_DIR] [SIM_SECONDS] [what: all|optimizer|vehicles]
@@ -37,14 +38,17 @@ if [ "$WHAT" = all ] || [ "$WHAT" = optimizer ]; then
 fi
 
 if [ "$WHAT" = all ] || [ "$WHAT" = vehicles ]; then
-  echo "vehicles,vehicle_id,steps,steps_per_s,step_p50_us,step_p99_us" > "$OUT/growth_vehicles.csv"
+  echo "layout,vehicles,vehicle_id,steps,steps_per_s,step_p50_us,step_p99_us" > "$OUT/growth_vehicles.csv"
   C=$tmp/cfg.yaml
   sed -e "s/duration_s: .*/duration_s: $SIM_S/" -e "s/startup_min_plant_readers: .*/startup_min_plant_readers: 1/" \
     "$ROOT/deploy/config/cosim_fig7.yaml" > "$C"
-  for v in 1 2 4 8; do
-    export ECOFLIGHT_TOPIC_PREFIX="growth_$$_$v/"
+  # shared: every vehicle on the same topics (keyed by vehicle_id; each reader filters after
+  # delivery); prefix: each vehicle its own topic prefix (ECOFLIGHT_TOPIC_PREFIX), same domain.
+  for layout in shared prefix; do
+  for v in ${GROWTH_VEHICLES:-1 2 4 8}; do
     pids=()
     for id in $(seq 1 $v); do
+      if [ $layout = shared ]; then export ECOFLIGHT_TOPIC_PREFIX="growth_$$_$v/"; else export ECOFLIGHT_TOPIC_PREFIX="growth_$$_${v}_$id/"; fi
       ECOFLIGHT_VEHICLE_ID=$id "$B/energy_monitor/ecoflight-energy-monitor" -c "$C" 2> /dev/null &
       ECOFLIGHT_VEHICLE_ID=$id "$B/cruise_regulator/ecoflight-cruise-regulator" -c "$C" 2> /dev/null &
       ECOFLIGHT_VEHICLE_ID=$id "$B/plant/ecoflight-plant" -c "$C" 2> "$tmp/plant_${v}_${id}.log" &
@@ -59,9 +63,10 @@ if [ "$WHAT" = all ] || [ "$WHAT" = vehicles ]; then
       sps=$(echo "$line" | sed -n 's/.*= \([0-9.]*\) steps\/s.*/\1/p')
       p50=$(echo "$line" | sed -n 's/.*p50 \([0-9.]*\) us.*/\1/p')
       p99=$(echo "$line" | sed -n 's/.*p99 \([0-9.]*\) us.*/\1/p')
-      echo "$v,$id,$steps,$sps,$p50,$p99" | tee -a "$OUT/growth_vehicles.csv"
+      echo "$layout,$v,$id,$steps,$sps,$p50,$p99" | tee -a "$OUT/growth_vehicles.csv"
     done
+  done
   done
 fi
 dpkg-query -W -f='${Status}' python3-matplotlib 2>/dev/null | grep -q "install ok installed" &&
-  /usr/bin/python3 "$ROOT/scripts/plot_growth.py" "$OUT" "$ROOT/docs/figures" || echo "python3-matplotlib missing: no plots" >&2
+  /usr/bin/python3 "$ROOT/scripts/plot_growth.py" "$OUT" "${GROWTH_FIGURES:-$ROOT/docs/figures}" || echo "python3-matplotlib missing: no plots" >&2

@@ -52,26 +52,30 @@ def plot_optimizer(results, figures):
 
 def plot_vehicles(results, figures):
     data = rows(f"{results}/growth_vehicles.csv")
-    per = defaultdict(list)
+    per = defaultdict(lambda: defaultdict(list))  # layout -> vehicles -> steps/s of each plant
     for r in data:
         v = number(r["steps_per_s"])
         if v is not None:
-            per[int(r["vehicles"])].append(v)
-    vs = sorted(per)
-    mean = [sum(per[v]) / len(per[v]) for v in vs]
-    total = [sum(per[v]) for v in vs]
+            per[r["layout"]][int(r["vehicles"])].append(v)
+    labels = {"shared": "same topics", "prefix": "a topic prefix per vehicle"}
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    ax.plot(vs, total, "o-", label="all plants together [steps/s]")
-    ax.plot(vs, mean, "s-", label="one plant (mean) [steps/s]")
-    for v in vs:
-        ax.plot([v] * len(per[v]), per[v], ".", color="grey")
+    for layout, colour in (("shared", "tab:blue"), ("prefix", "tab:green")):
+        if layout not in per:
+            continue
+        vs = sorted(per[layout])
+        total = [sum(per[layout][v]) for v in vs]
+        mean = [sum(per[layout][v]) / len(per[layout][v]) for v in vs]
+        ax.plot(vs, total, "o-", color=colour, label=f"{labels[layout]}: all plants together")
+        ax.plot(vs, mean, "s--", color=colour, label=f"{labels[layout]}: one plant (mean)")
+    allv = sorted({v for layout in per for v in per[layout]})
     ax.set_xscale("log", base=2)
-    ax.set_xticks(vs, [str(v) for v in vs])
+    ax.set_yscale("log")
+    ax.set_xticks(allv, [str(v) for v in allv])
     ax.set_xlabel("vehicles on one domain (each: plant, monitor, regulator)")
     ax.set_ylabel("lockstep steps/s")
     ax.set_title("Lockstep throughput against the number of vehicles (2 cores)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(f"{figures}/growth_vehicles.png", dpi=120)
 

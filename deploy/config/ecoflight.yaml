@@ -78,6 +78,7 @@ dds:
   nack_response_delay_s: 0.005  # [s] Reliable writers: delay before re-sending what an ACKNACK asks for (Fast DDS default 0.005)
   heartbeat_response_delay_s: 0.005  # [s] Reliable readers: delay before answering a HEARTBEAT with an ACKNACK (Fast DDS default 0.005)
   type_information: false  # [-] Announce XTypes type information in discovery: on for Fast DDS-only tooling, off for mixed vendors (Cyclone DDS 0.10 rejects it) (env ECOFLIGHT_DDS_TYPE_INFORMATION = 0 or 1 overrides)
+  data_sharing: auto  # [-] Fast DDS data-sharing delivery between local processes: auto (where the QoS allows it) or off (the shared-memory transport copies instead) (env ECOFLIGHT_DDS_DATA_SHARING overrides)
   log_level: info  # [-] Log level of the services (env ECOFLIGHT_LOG_LEVEL overrides)
 plant:
   initial_mode: cruise  # [-] Flight mode at start (idle: on the ground at the initial position, motors at rest)

@@ -4,8 +4,12 @@
 // structure (trajopt::node_structure), fills it with random quasi-definite values (H diagonally
 // dominant, so any order factors without pivoting) and factors it with Eigen's SimplicialLDLT in
 // three orders: approximate minimum degree (what MUMPS uses here), all variables then all
-// constraints, and stage by stage (node k's 20 variables, then interval k's 16 defects). Prints
-// nnz(L) and the mean numeric factorisation time. Usage: ecoflight_bench_kkt_order [N] [repeats]
+// constraints, and stage by stage (node k's 20 variables, then interval k's 16 defects). Then the
+// project's own kernel (stagewise_ldl.cpp, through the MA27 entry points Ipopt calls) on the same
+// matrix in Ipopt's layout (variables, then constraints) with the stage-order hint: the issue-11
+// comparison of Eigen's SimplicialLDLT (natural order on the stage-permuted matrix, inertia from
+// the signs of D) against ours, in one run. Prints nnz(L) and the mean numeric factorisation time.
+// Usage: ecoflight_bench_kkt_order [N] [repeats]
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 
@@ -16,6 +20,7 @@
 #include <vector>
 
 #include "ecoflight/trajopt/node_derivatives.hpp"
+#include "stagewise_ldl.hpp"
 
 namespace {
 
@@ -68,6 +73,43 @@ void report(const char* name, const SpMat& a, int repeats) {
               ldlt.info() == Eigen::Success ? "ok" : "FAILED");
 }
 
+/// The project's kernel through Ipopt's MA27 sequence (analysis, then `repeats` factorisations of
+/// the same values), rows ordered by `hint`.
+void report_stagewise(const char* name, const SpMat& a, const ecoflight::trajopt::kkt::OrderingHint& hint, int repeats) {
+  namespace kkt = ecoflight::trajopt::kkt;
+  std::vector<int> irn, icn;
+  std::vector<double> val;
+  for (int j = 0; j < a.outerSize(); ++j)
+    for (SpMat::InnerIterator it(a, j); it; ++it)
+      if (it.row() >= j) irn.push_back(static_cast<int>(it.row()) + 1), icn.push_back(j + 1), val.push_back(it.value());
+  kkt::ScopedHint scope(&hint);
+  int icntl[30];
+  double cntl[5];
+  kkt::ma27id(icntl, cntl);
+  int n = static_cast<int>(a.rows()), nz = static_cast<int>(val.size()), nsteps = 0, iflag = 0, info[20];
+  double ops = 0.0;
+  std::vector<int> ikeep(static_cast<std::size_t>(3 * n)), iw1(static_cast<std::size_t>(2 * n)), iw_tmp(16);
+  int liw_tmp = 16;
+  kkt::ma27ad(&n, &nz, irn.data(), icn.data(), iw_tmp.data(), &liw_tmp, ikeep.data(), iw1.data(), &nsteps, &iflag, icntl, cntl, info, &ops);
+  if (info[0] != 0) {
+    std::printf("%-28s analysis FAILED (flag %d)\n", name, info[0]);
+    return;
+  }
+  int la = info[4], liw = info[5], maxfrt = 0;
+  std::vector<double> values(static_cast<std::size_t>(la));
+  std::vector<int> iw(static_cast<std::size_t>(liw));
+  std::copy(val.begin(), val.end(), values.begin());
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < repeats; ++r)
+    kkt::ma27bd(&n, &nz, irn.data(), icn.data(), values.data(), &la, iw.data(), &liw, ikeep.data(), &nsteps, &maxfrt, iw1.data(),
+                icntl, cntl, info);
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto st = kkt::last_stats();
+  std::printf("%-28s nnz(L) %9ld  factorisation %8.2f ms  negative pivots %d  %s%s\n", name, st.nnz_l,
+              std::chrono::duration<double, std::milli>(t1 - t0).count() / repeats, info[14], info[0] == 0 ? "ok" : "FAILED",
+              st.hinted ? "" : " (not hinted: minimum degree)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -86,5 +128,15 @@ int main(int argc, char** argv) {
   report<Eigen::AMDOrdering<int>>("minimum degree (AMD)", split, repeats);
   report<Eigen::NaturalOrdering<int>>("variables, then constraints", split, repeats);
   report<Eigen::NaturalOrdering<int>>("stage by stage", staged, repeats);
+  // Ipopt's layout is the split one; the hint puts node k's variables, then interval k's defects.
+  ecoflight::trajopt::kkt::OrderingHint hint;
+  for (int k = 0; k < N; ++k)
+    for (int i = 0; i < kVars; ++i) hint.var_key.push_back(k * (kVars + kDefects) + i);
+  hint.var_fixed.assign(hint.var_key.size(), 0);
+  hint.var_diagonal.assign(hint.var_key.size(), 1);
+  for (int k = 0; k + 1 < N; ++k)
+    for (int i = 0; i < kDefects; ++i) hint.con_key.push_back(k * (kVars + kDefects) + kVars + i);
+  hint.con_equality.assign(hint.con_key.size(), 1);
+  report_stagewise("ours (stagewise_ldl, hinted)", split, hint, repeats);
   return 0;
 }

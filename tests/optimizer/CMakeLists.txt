@@ -67,3 +67,4 @@ endif()
 # (docs/results.md, "The stage-wise KKT solver").
 add_executable(ecoflight_bench_kkt_order ${PROJECT_SOURCE_DIR}/tests/bench/bench_kkt_order.cpp)
 target_link_libraries(ecoflight_bench_kkt_order PRIVATE ecoflight_trajopt_core ecoflight_warnings)
+target_include_directories(ecoflight_bench_kkt_order PRIVATE ${PROJECT_SOURCE_DIR}/services/trajectory_optimizer/src)  # stagewise_ldl.hpp
