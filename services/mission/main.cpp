@@ -238,8 +238,14 @@ int run(edds::ServiceContext& ctx) {
     m.plan_wait_wall_s(core.report().plan_wait_wall_s);
     state_writer.write(m);
   };
+  // The same Fast DDS 2.9 flaw as the energy reader's above (docs/security.md): with DDS-Security the
+  // request writer sometimes never matches the optimizer's reader although the optimizer's
+  // heartbeat arrives (2 secured missions in 6 here). A writer still unmatched 3 s after the
+  // optimizer was heard is made again (new GUID, new key exchange), at most 5 times, logged.
+  int request_writer_remade = 0;
   auto wait_for_optimizer = [&](double timeout_s) {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+    std::optional<Clock::time_point> heard_unmatched;  // since when the optimizer is heard and our writer unmatched
     for (;;) {
       eprosima::fastdds::dds::PublicationMatchedStatus st;
       request_writer.raw()->get_publication_matched_status(st);
@@ -249,6 +255,17 @@ int run(edds::ServiceContext& ctx) {
         seen = in.optimizer_seen;
       }
       if (st.current_count > 0 && seen) return true;
+      if (seen && st.current_count == 0) {
+        if (!heard_unmatched) heard_unmatched = Clock::now();
+        if (request_writer_remade < 5 && Clock::now() - *heard_unmatched > std::chrono::seconds(3)) {
+          ++request_writer_remade;
+          spdlog::warn("the trajectory optimizer is heard, but the request writer matched no reader in 3 s; making it again ({} of at most 5)",
+                       request_writer_remade);
+          P.delete_writer(request_writer.raw());
+          request_writer = P.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
+          heard_unmatched = Clock::now();
+        }
+      }
       if (Clock::now() >= deadline || edds::shutdown_requested()) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }

@@ -68,9 +68,10 @@ TEST(DdsLayer, ReaderSeesOnlyItsVehicle) {
   EXPECT_EQ(got.vehicles, std::set<std::uint32_t>{2u});
 }
 
-// The mission's recovery from a mid-run reader that never gets data (docs/security.md): the reader
-// is deleted and made again. The deleted one's callback runs no more; the new one gets samples.
-// With dds.data_sharing off (issue 11) on both sides, samples still arrive.
+// The mission's recovery from a mid-run reader that never gets data, or a writer that never
+// matches (docs/security.md): the endpoint is deleted and made again. The deleted reader's callback
+// runs no more; the new reader gets samples, and so does it from a writer made again. With
+// dds.data_sharing off (issue 11) on both sides, samples still arrive.
 TEST(DdsLayer, AReaderDeletedAndMadeAgainReceivesAndTheOldOneStops) {
   auto s1 = test_settings(1), s2 = test_settings(1);
   s1.topic_prefix += "remake/", s2.topic_prefix += "remake/";
@@ -108,8 +109,17 @@ TEST(DdsLayer, AReaderDeletedAndMadeAgainReceivesAndTheOldOneStops) {
   }();
   sub.reader<ecoflight::PlantStatePubSubType>(dds::topic::kPlantState, dds::QosClass::Telemetry, count_into(second));
   EXPECT_TRUE(write_until(second)) << "no sample reached the reader made again";
-  std::lock_guard lock(first.m);
-  EXPECT_EQ(first.count, before) << "the deleted reader's callback still ran";
+  {
+    std::lock_guard lock(first.m);
+    EXPECT_EQ(first.count, before) << "the deleted reader's callback still ran";
+  }
+  pub.delete_writer(w.raw());
+  w = pub.writer<ecoflight::PlantStatePubSubType>(dds::topic::kPlantState, dds::QosClass::Telemetry);
+  {
+    std::lock_guard lock(second.m);
+    second.count = 0;
+  }
+  EXPECT_TRUE(write_until(second)) << "no sample from the writer made again";
 }
 
 TEST(DdsLayer, LatchedStatusOfManyVehiclesReachesALateReader) {

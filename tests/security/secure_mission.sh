@@ -15,13 +15,26 @@ mkdir -p "$WORK"
 export ECOFLIGHT_DOMAIN_ID=$((225 + 5)) ECOFLIGHT_TOPIC_PREFIX="secmission_$$/"
 unset ECOFLIGHT_SECURITY_DIR ECOFLIGHT_SECURITY_IDENTITY
 fail=0
+# The secured mission gets a second attempt, announced as such, when the first one fails: Fast DDS
+# 2.9.1 with DDS-Security now and then never matches one endpoint pair (docs/security.md, "A Fast
+# DDS 2.9 flaw"; the run then ends with a timeout and an exit code, never a hang). Both attempts
+# failing, or a landed run with other totals, fails the test.
 for mode in plain secure; do
   args=()
   [ $mode = secure ] && args=(--secure --security-dir "$WORK/pki")
-  t0=$SECONDS
-  "$L" -b "$BUILD" -o "$WORK/$mode" "${args[@]}" > "$WORK/$mode.out" 2> "$WORK/$mode.err"
-  rc=$?
-  echo "$mode: exit $rc in $((SECONDS - t0)) s; $(grep -h 'throughput:' "$WORK/$mode/logs/plant.log" | sed 's/.*throughput: //')"
+  for attempt in 1 2; do
+    t0=$SECONDS
+    rm -rf "$WORK/$mode"
+    "$L" -b "$BUILD" -o "$WORK/$mode" "${args[@]}" > "$WORK/$mode.out" 2> "$WORK/$mode.err"
+    rc=$?
+    echo "$mode (attempt $attempt): exit $rc in $((SECONDS - t0)) s; $(grep -h 'throughput:' "$WORK/$mode/logs/plant.log" 2>/dev/null | sed 's/.*throughput: //')"
+    [ $rc -eq 0 ] || [ $mode = plain ] || [ $attempt -eq 2 ] || {
+      echo "KNOWN FLAW: the secured mission failed (exit $rc); the last lines of its logs, then a second attempt:"
+      for f in "$WORK/$mode"/logs/*.log; do echo "--- $f (last lines)"; tail -4 "$f"; done
+      continue
+    }
+    break
+  done
   if [ $rc -ne 0 ]; then
     echo "FAIL: the $mode mission exited $rc"; tail -40 "$WORK/$mode.err"; fail=1
     for f in "$WORK/$mode"/logs/*.log; do echo "--- $f (last lines)"; tail -6 "$f"; done

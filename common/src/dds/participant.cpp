@@ -212,6 +212,10 @@ void Participant::delete_reader(fdds::DataReader* reader) {
   listeners_.erase(it);
 }
 
+void Participant::delete_writer(fdds::DataWriter* writer) {
+  if (publisher_ && writer) publisher_->delete_datawriter(writer);
+}
+
 void Participant::delete_readers() {
   if (!subscriber_) return;
   std::vector<fdds::DataReader*> readers;

@@ -243,6 +243,8 @@ class Participant {
   /// Deletes one reader made by reader() or reader_with_info(), and its listener (not from that
   /// listener's own callback).
   void delete_reader(eprosima::fastdds::dds::DataReader* reader);
+  /// Deletes one writer made by writer() (its Writer handle is dangling afterwards).
+  void delete_writer(eprosima::fastdds::dds::DataWriter* writer);
   /// Deletes every reader (and its listener). Call before the state the callbacks use goes away;
   /// ReaderScope does it on scope exit.
   void delete_readers();
