@@ -6,7 +6,8 @@
 #   of the Fig. 7 config, e.g. lockstep_spin_us=50 or plant_state_reliable=true (the levers of
 #   docs/performance.md). ECOFLIGHT_BENCH_RECORDER=1 adds the recorder as a fourth lockstep participant
 #   (sim.lockstep_wait_for gains "recorder": step k+1 only after it wrote step k), writing to a
-#   temporary directory.
+#   temporary directory. ECOFLIGHT_BENCH_WRAP runs the plant under a command, e.g. a profiler:
+#   ECOFLIGHT_BENCH_WRAP="perf record -a -g -o /tmp/cosim.perf --" (docs/performance.md).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD=${1:-${ECOFLIGHT_BUILD_DIR:-$ROOT/build}}
@@ -28,7 +29,8 @@ if [ "${ECOFLIGHT_BENCH_RECORDER:-0}" = 1 ]; then
 fi
 "$B/energy_monitor/ecoflight-energy-monitor" -c "$C" 2> /dev/null &
 "$B/cruise_regulator/ecoflight-cruise-regulator" -c "$C" 2> /dev/null &
-"$B/plant/ecoflight-plant" -c "$C" 2>&1 | grep -E "throughput|per step|error"
+read -r -a WRAP <<< "${ECOFLIGHT_BENCH_WRAP:-}"
+"${WRAP[@]}" "$B/plant/ecoflight-plant" -c "$C" 2>&1 | grep -E "throughput|per step|error"
 wait
 rm -f "$C"
 if [ -n "$REC" ]; then rm -rf "$REC"; fi

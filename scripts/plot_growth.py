@@ -4,6 +4,7 @@
 usage: plot_growth.py RESULTS_DIR FIGURES_DIR
 """
 import csv
+import os
 import sys
 from collections import defaultdict
 
@@ -25,6 +26,17 @@ def number(text):
         return None
 
 
+def finish(fig, ax, xlabel, ylabel, title, path):
+    """Labels, grid and legend of one growth plot, then the PNG."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
 def plot_optimizer(results, figures):
     data = rows(f"{results}/growth_optimizer.csv")
     n = [int(r["nodes"]) for r in data]
@@ -33,21 +45,17 @@ def plot_optimizer(results, figures):
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     ax.loglog(n, cold, "o-", label="landing, cold (coarse start + N nodes)")
     ax.loglog(n, warm, "s-", label="warm re-solve from t = 1 s")
-    ref = [c for c in cold if c]
-    if ref:
-        ax.loglog(n, [cold[0] * x / n[0] for x in n], ":", color="grey", label="linear in N (from N = 125)")
+    # Linear growth through the smallest N that solved.
+    first = next(((x, c) for x, c in zip(n, cold) if c), None)
+    if first:
+        ax.loglog(n, [first[1] * x / first[0] for x in n], ":", color="grey", label=f"linear in N (from N = {first[0]})")
     ax.axhline(0.05, color="tab:red", lw=0.8, ls="--", label="warm target 50 ms")
     ax.axhline(0.3, color="tab:orange", lw=0.8, ls="--", label="cold target 0.3 s")
     for x, c, r in zip(n, cold, data):
         if c:
             ax.annotate(f"{r['iterations']} it", (x, c), textcoords="offset points", xytext=(4, 4), fontsize=7)
-    ax.set_xlabel("collocation nodes N")
-    ax.set_ylabel("solve time [s]")
-    ax.set_title("Trajectory optimizer: landing solve time against N")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(f"{figures}/growth_optimizer.png", dpi=120)
+    finish(fig, ax, "collocation nodes N", "solve time [s]", "Trajectory optimizer: landing solve time against N",
+           f"{figures}/growth_optimizer.png")
 
 
 def plot_vehicles(results, figures):
@@ -71,19 +79,12 @@ def plot_vehicles(results, figures):
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xticks(allv, [str(v) for v in allv])
-    ax.set_xlabel("vehicles on one domain (each: plant, monitor, regulator)")
-    ax.set_ylabel("lockstep steps/s")
-    ax.set_title("Lockstep throughput against the number of vehicles (2 cores)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(f"{figures}/growth_vehicles.png", dpi=120)
+    finish(fig, ax, "vehicles on one domain (each: plant, monitor, regulator)", "lockstep steps/s",
+           "Lockstep throughput against the number of vehicles (2 cores)", f"{figures}/growth_vehicles.png")
 
 
 def main():
     results, figures = sys.argv[1], sys.argv[2]
-    import os
-
     if os.path.exists(f"{results}/growth_optimizer.csv"):
         plot_optimizer(results, figures)
     if os.path.exists(f"{results}/growth_vehicles.csv"):

@@ -321,7 +321,9 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
   auto step_start = wall_start;
   std::uint64_t k = first_step;
   stats_ = Stats{};
-  stats_.step_us.reserve(final_step ? std::min<std::uint64_t>(final_step, 10'000'000) : 100'000);
+  constexpr std::size_t kMaxTimed = 10'000'000;  // timed steps kept per series: bounded for endless real-time runs
+  const std::size_t expected = final_step ? std::min<std::uint64_t>(final_step, kMaxTimed) : 100'000;
+  for (auto* v : {&stats_.step_us, &stats_.step_hook_us, &stats_.publish_hook_us}) v->reserve(expected);
   hooks_.publish();
   if (lockstep_) {
     std::lock_guard lock(mutex_);
@@ -394,7 +396,7 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
     }
     if (waiting && hooks_.waiting) hooks_.waiting(false, "");
     const auto now = Clock::now();
-    if (k > first_step && stats_.step_us.size() < 10'000'000)  // bounded for endless real-time runs
+    if (k > first_step && stats_.step_us.size() < kMaxTimed)
       stats_.step_us.push_back(std::chrono::duration<double, std::micro>(now - step_start).count());
     for (const auto& m : last_missing) {
       // "trajectory reply to request 7": one entry for all requests.
@@ -409,7 +411,7 @@ StepLoop::Result StepLoop::run(std::uint64_t first_step, std::uint64_t final_ste
     ++k;
     ++stats_.steps;
     hooks_.publish();
-    if (stats_.step_hook_us.size() < 10'000'000) {
+    if (stats_.step_hook_us.size() < kMaxTimed) {
       stats_.step_hook_us.push_back(std::chrono::duration<double, std::micro>(stepped - now).count());
       stats_.publish_hook_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - stepped).count());
     }

@@ -157,12 +157,17 @@ int run(edds::ServiceContext& ctx) {
   // The monitor's states matter only for the final totals: subscribe once the landing starts (the
   // final tick waits for its step's state, which the monitor re-sends while the plant waits), so
   // the cruise's 50,000 samples are not delivered to this process for nothing.
-  // With DDS-Security, Fast DDS 2.9 sometimes never delivers to a reader created mid-run (about 1
-  // secured mission in 8: the monitor re-sent its state for 300 s, and nothing came; docs/security.md).
-  // A reader that got nothing within kEnergyReaderPatience_s is therefore made again, with a new GUID
-  // and a new key exchange, and that is logged. The monitor publishes every step and repeats its state
-  // whenever the plant re-sends, so a working reader gets a sample within a few milliseconds.
-  constexpr double kEnergyReaderPatience_s = 3.0;
+  // With DDS-Security, Fast DDS 2.9 sometimes never connects one endpoint pair (docs/security.md,
+  // "A Fast DDS 2.9 flaw"). The mission's two endpoints seen failing, the energy-state reader made
+  // mid-run and the plan-request writer, are made again (a new GUID, a new key exchange) when they
+  // stay unconnected for kRemakeAfter_s, at most kMaxRemakes times each, and that is logged. The
+  // monitor publishes every step and repeats its state whenever the plant re-sends, so a working
+  // energy reader gets a sample within a few milliseconds.
+  constexpr double kRemakeAfter_s = 3.0;
+  constexpr int kMaxRemakes = 5;
+  const auto remake_due = [&](Clock::time_point since, int remade) {
+    return remade < kMaxRemakes && Clock::now() - since > std::chrono::duration<double>(kRemakeAfter_s);
+  };
   eprosima::fastdds::dds::DataReader* energy_reader = nullptr;
   Clock::time_point energy_reader_since{};
   bool energy_received = false;
@@ -238,10 +243,8 @@ int run(edds::ServiceContext& ctx) {
     m.plan_wait_wall_s(core.report().plan_wait_wall_s);
     state_writer.write(m);
   };
-  // The same Fast DDS 2.9 flaw as the energy reader's above (docs/security.md): with DDS-Security the
-  // request writer sometimes never matches the optimizer's reader although the optimizer's
-  // heartbeat arrives (2 secured missions in 6 here). A writer still unmatched 3 s after the
-  // optimizer was heard is made again (new GUID, new key exchange), at most 5 times, logged.
+  // The request writer is unconnected when the optimizer's heartbeat arrives and the writer matched
+  // no reader (the flaw above; 2 secured missions in 6 here before this remedy).
   int request_writer_remade = 0;
   auto wait_for_optimizer = [&](double timeout_s) {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
@@ -257,10 +260,10 @@ int run(edds::ServiceContext& ctx) {
       if (st.current_count > 0 && seen) return true;
       if (seen && st.current_count == 0) {
         if (!heard_unmatched) heard_unmatched = Clock::now();
-        if (request_writer_remade < 5 && Clock::now() - *heard_unmatched > std::chrono::seconds(3)) {
+        if (remake_due(*heard_unmatched, request_writer_remade)) {
           ++request_writer_remade;
-          spdlog::warn("the trajectory optimizer is heard, but the request writer matched no reader in 3 s; making it again ({} of at most 5)",
-                       request_writer_remade);
+          spdlog::warn("the trajectory optimizer is heard, but the request writer matched no reader in {:.0f} s; making it again ({} of at most {})",
+                       kRemakeAfter_s, request_writer_remade, kMaxRemakes);
           P.delete_writer(request_writer.raw());
           request_writer = P.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
           heard_unmatched = Clock::now();
@@ -364,14 +367,13 @@ int run(edds::ServiceContext& ctx) {
       if (auto it = sent.find(id); it != sent.end() && std::find(it->second.begin(), it->second.end(), rel) != it->second.end())
         unacked.erase(id);
     if (!energies.empty()) energy_received = true;
-    if (energy_reader && !energy_received && energy_reader_remade < 5 &&
-        Clock::now() - energy_reader_since > std::chrono::duration<double>(kEnergyReaderPatience_s)) {
+    if (energy_reader && !energy_received && remake_due(energy_reader_since, energy_reader_remade)) {
       eprosima::fastdds::dds::SubscriptionMatchedStatus st;
       energy_reader->get_subscription_matched_status(st);
       ++energy_reader_remade;
-      spdlog::warn("the energy-state reader got nothing in {:.0f} s (matched writers: {}); making it again ({} of at most 5){}",
-                   kEnergyReaderPatience_s, st.current_count, energy_reader_remade,
-                   energy_reader_remade == 5 ? "; is the energy monitor running?" : "");
+      spdlog::warn("the energy-state reader got nothing in {:.0f} s (matched writers: {}); making it again ({} of at most {}){}",
+                   kRemakeAfter_s, st.current_count, energy_reader_remade, kMaxRemakes,
+                   energy_reader_remade == kMaxRemakes ? "; is the energy monitor running?" : "");
       P.delete_reader(energy_reader);
       energy_reader = nullptr;
       subscribe_energy();

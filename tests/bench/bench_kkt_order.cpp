@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ecoflight/trajopt/node_derivatives.hpp"
+#include "ma27_sequence.hpp"
 #include "stagewise_ldl.hpp"
 
 namespace {
@@ -83,30 +84,18 @@ void report_stagewise(const char* name, const SpMat& a, const ecoflight::trajopt
     for (SpMat::InnerIterator it(a, j); it; ++it)
       if (it.row() >= j) irn.push_back(static_cast<int>(it.row()) + 1), icn.push_back(j + 1), val.push_back(it.value());
   kkt::ScopedHint scope(&hint);
-  int icntl[30];
-  double cntl[5];
-  kkt::ma27id(icntl, cntl);
-  int n = static_cast<int>(a.rows()), nz = static_cast<int>(val.size()), nsteps = 0, iflag = 0, info[20];
-  double ops = 0.0;
-  std::vector<int> ikeep(static_cast<std::size_t>(3 * n)), iw1(static_cast<std::size_t>(2 * n)), iw_tmp(16);
-  int liw_tmp = 16;
-  kkt::ma27ad(&n, &nz, irn.data(), icn.data(), iw_tmp.data(), &liw_tmp, ikeep.data(), iw1.data(), &nsteps, &iflag, icntl, cntl, info, &ops);
-  if (info[0] != 0) {
-    std::printf("%-28s analysis FAILED (flag %d)\n", name, info[0]);
+  kkt::Ma27Sequence ma27(static_cast<int>(a.rows()), irn, icn);
+  if (const int flag = ma27.analyse(); flag != 0) {
+    std::printf("%-28s analysis FAILED (flag %d)\n", name, flag);
     return;
   }
-  int la = info[4], liw = info[5], maxfrt = 0;
-  std::vector<double> values(static_cast<std::size_t>(la));
-  std::vector<int> iw(static_cast<std::size_t>(liw));
-  std::copy(val.begin(), val.end(), values.begin());
+  int flag = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (int r = 0; r < repeats; ++r)
-    kkt::ma27bd(&n, &nz, irn.data(), icn.data(), values.data(), &la, iw.data(), &liw, ikeep.data(), &nsteps, &maxfrt, iw1.data(),
-                icntl, cntl, info);
+  for (int r = 0; r < repeats; ++r) flag = ma27.factor(val);
   const auto t1 = std::chrono::steady_clock::now();
   const auto st = kkt::last_stats();
   std::printf("%-28s nnz(L) %9ld  factorisation %8.2f ms  negative pivots %d  %s%s\n", name, st.nnz_l,
-              std::chrono::duration<double, std::milli>(t1 - t0).count() / repeats, info[14], info[0] == 0 ? "ok" : "FAILED",
+              std::chrono::duration<double, std::milli>(t1 - t0).count() / repeats, ma27.negative_pivots(), flag == 0 ? "ok" : "FAILED",
               st.hinted ? "" : " (not hinted: minimum degree)");
 }
 

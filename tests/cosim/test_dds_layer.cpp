@@ -102,7 +102,10 @@ TEST(DdsLayer, AReaderDeletedAndMadeAgainReceivesAndTheOldOneStops) {
     return false;
   };
   ASSERT_TRUE(write_until(first)) << "no sample reached the first reader";
+  const auto reader_handle = r->get_instance_handle();
+  ASSERT_TRUE(sub.raw()->contains_entity(reader_handle));
   sub.delete_reader(r);
+  EXPECT_FALSE(sub.raw()->contains_entity(reader_handle)) << "delete_reader left the reader";
   const std::size_t before = [&] {
     std::lock_guard lock(first.m);
     return first.count;
@@ -113,7 +116,10 @@ TEST(DdsLayer, AReaderDeletedAndMadeAgainReceivesAndTheOldOneStops) {
     std::lock_guard lock(first.m);
     EXPECT_EQ(first.count, before) << "the deleted reader's callback still ran";
   }
+  const auto writer_handle = w.raw()->get_instance_handle();
+  ASSERT_TRUE(pub.raw()->contains_entity(writer_handle));
   pub.delete_writer(w.raw());
+  EXPECT_FALSE(pub.raw()->contains_entity(writer_handle)) << "delete_writer left the writer";
   w = pub.writer<ecoflight::PlantStatePubSubType>(dds::topic::kPlantState, dds::QosClass::Telemetry);
   {
     std::lock_guard lock(second.m);

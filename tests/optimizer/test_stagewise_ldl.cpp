@@ -10,6 +10,7 @@
 
 #include "ecoflight/config.hpp"
 #include "ecoflight/trajopt/trajectory_optimizer.hpp"
+#include "ma27_sequence.hpp"
 #include "stagewise_ldl.hpp"
 
 namespace kkt = ecoflight::trajopt::kkt;
@@ -39,31 +40,16 @@ struct Result {
 
 /// Ipopt's sequence: analysis, allocation of exactly what it recommends, factorisation, solve.
 Result run(const Triplets& t, const Eigen::VectorXd& b) {
-  int icntl[30];
-  double cntl[5];
-  kkt::ma27id(icntl, cntl);
-  int n = t.n, nz = static_cast<int>(t.val.size()), nsteps = 0, iflag = 0, info[20];
-  double ops = 0.0;
-  std::vector<int> ikeep(static_cast<std::size_t>(3 * n)), iw1(static_cast<std::size_t>(2 * n)), iw_tmp(16);
-  int liw_tmp = 16;
-  kkt::ma27ad(&n, &nz, t.irn.data(), t.icn.data(), iw_tmp.data(), &liw_tmp, ikeep.data(), iw1.data(), &nsteps, &iflag,
-              icntl, cntl, info, &ops);
+  kkt::Ma27Sequence ma27(t.n, t.irn, t.icn);
   Result r;
-  r.analyse_flag = info[0];
-  if (info[0] != 0) return r;
-  int la = info[4], liw = info[5], maxfrt = 0;
-  std::vector<double> a(static_cast<std::size_t>(la));
-  std::vector<int> iw(static_cast<std::size_t>(liw));
-  std::copy(t.val.begin(), t.val.end(), a.begin());
-  kkt::ma27bd(&n, &nz, t.irn.data(), t.icn.data(), a.data(), &la, iw.data(), &liw, ikeep.data(), &nsteps, &maxfrt,
-              iw1.data(), icntl, cntl, info);
-  r.factor_flag = info[0];
-  r.negatives = info[14];
-  if (info[0] != 0) return r;
-  std::vector<double> w(static_cast<std::size_t>(maxfrt)), rhs(b.data(), b.data() + n);
-  std::vector<int> iw1s(static_cast<std::size_t>(std::max(nsteps, 1)));
-  kkt::ma27cd(&n, a.data(), &la, iw.data(), &liw, w.data(), &maxfrt, rhs.data(), iw1s.data(), &nsteps, icntl, cntl);
-  r.x = Eigen::Map<Eigen::VectorXd>(rhs.data(), n);
+  r.analyse_flag = ma27.analyse();
+  if (r.analyse_flag != 0) return r;
+  r.factor_flag = ma27.factor(t.val);
+  r.negatives = ma27.negative_pivots();
+  if (r.factor_flag != 0) return r;
+  std::vector<double> rhs(b.data(), b.data() + t.n);
+  ma27.solve(rhs.data());
+  r.x = Eigen::Map<Eigen::VectorXd>(rhs.data(), t.n);
   return r;
 }
 

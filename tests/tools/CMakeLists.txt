@@ -23,7 +23,6 @@ if(TARGET ecoflight-echo)
   target_link_libraries(ecoflight_cyclone_peer PRIVATE ecoflight_cyclone_types CycloneDDS::ddsc m)
   add_dependencies(ecoflight_tools_multiprocess_tests ecoflight_cyclone_peer ecoflight-topics ecoflight-echo ecoflight-status ecoflight-plant ecoflight-energy-monitor
                    ecoflight-cruise-regulator ecoflight-trajectory-optimizer ecoflight-plan-client ecoflight-foxglove-bridge ecoflight-mission)
-
   target_compile_definitions(ecoflight_tools_multiprocess_tests PRIVATE
     ECOFLIGHT_TOPICS_BIN="$<TARGET_FILE:ecoflight-topics>"
     ECOFLIGHT_CYCLONE_PEER_BIN="$<TARGET_FILE:ecoflight_cyclone_peer>"
