@@ -828,17 +828,24 @@ TEST_F(Cosim, SigTerm) {
 TEST_F(Cosim, TwoVehicles) {
   // Two complete co-simulations (vehicles 1 from 5 m/s and 2 from 20 m/s) on one domain and prefix.
   // Each plant's lockstep waits for its own recorder as well (`recorder` in sim.lockstep_wait_for),
-  // so each CSV starts at step 0 without counting readers on the shared topic: a count of 5 (2
-  // monitors, 2 recorders, the test) could not be met when vehicle 1's followers ended before
+  // so each CSV starts at step 0 without counting readers on the shared topic for vehicle 2: a count
+  // of 5 (2 monitors, 2 recorders, the test) could not be met when vehicle 1's followers ended before
   // vehicle 2's plant had discovered them (it failed so on a loaded machine).
-  auto cfg = [](double v0, int duration_s) {
-    return add_sim(set_yaml(fig7_config(v0, duration_s), "startup_min_plant_readers", "0"), "lockstep_wait_for",
-                   "energy_monitor,cruise_regulator,recorder");
+  // Plant 1 does count them (5): all five are up before it starts and stay up until it ends, and the
+  // count holds plant 1 until the test participant has matched it. Without that hold a plant that
+  // lives 2-3 s could come and go before the test participant discovered it (a lost discovery
+  // message waits for Fast DDS' next announcement or heartbeat, about 3 s): CI saw "plant 1 did not
+  // start stepping within 60 s: no status received", and 2 of 20 runs here missed plant 2 the same
+  // way. So plant 2's end is judged by its exit code, its log and its recorder, not by the test
+  // participant, which may miss it.
+  auto cfg = [](double v0, int duration_s, int min_readers) {
+    return add_sim(set_yaml(fig7_config(v0, duration_s), "startup_min_plant_readers", std::to_string(min_readers)),
+                   "lockstep_wait_for", "energy_monitor,cruise_regulator,recorder");
   };
   const std::map<std::uint32_t, std::uint64_t> final_step{{1u, 3000u}, {2u, 2000u}};
-  CosimRun r(domain_, prefix_, dir_, cfg(5, 30));
+  CosimRun r(domain_, prefix_, dir_, cfg(5, 30, 5));
   const fs::path cfg2 = r.dir() / "config2.yaml";
-  ASSERT_NO_FATAL_FAILURE(write_file(cfg2, cfg(20, 20)));
+  ASSERT_NO_FATAL_FAILURE(write_file(cfg2, cfg(20, 20, 0)));
   for (std::uint32_t v : {1u, 2u}) {
     const fs::path c = v == 1 ? r.config() : cfg2;
     const std::string n = std::to_string(v);
@@ -849,14 +856,22 @@ TEST_F(Cosim, TwoVehicles) {
   for (std::uint32_t v : {1u, 2u}) ASSERT_NO_FATAL_FAILURE(r.wait_running(v, {"recorder", "energy_monitor", "cruise_regulator"}, 30));
   r.start("plant", {}, 1u, "plant1", r.config());
   ASSERT_TRUE(r.obs().wait(60, [](auto& v, auto&) { return !v[1].plant.empty() && v[1].plant.back().step() >= 1; }))
-      << "plant 1 did not start stepping within 60 s: " << describe(r.obs().last_status(1, "plant"));
+      << "plant 1 did not start stepping within 60 s: " << describe(r.obs().last_status(1, "plant")) << "\n"
+      << tail(r.proc("plant1").log());
+  const auto plant2_start = Clock::now();
   r.start("plant", {}, 2u, "plant2", cfg2);
-  for (std::uint32_t v : {1u, 2u}) {
-    const auto fin = r.obs().wait_state(v, "plant", {ecoflight::SERVICE_FINISHED, ecoflight::SERVICE_ERROR, ecoflight::SERVICE_STOPPED}, 90);
-    ASSERT_TRUE(fin && fin->state == ecoflight::SERVICE_FINISHED && fin->step == final_step.at(v))
-        << "plant " << v << ": " << describe(r.obs().last_status(v, "plant")) << "\n"
-        << tail(r.proc("plant" + std::to_string(v)).log());
-  }
+  // How long the test participant takes to hear the unheld plant 2 (printed, not asserted).
+  const bool heard2 = r.obs().wait(5, [](auto&, const auto& all) { return Observer::last_locked(all, 2, "plant").has_value(); });
+  std::cout << "the test participant " << (heard2 ? "first heard" : "had not heard") << " plant 2 "
+            << fix(std::chrono::duration<double>(Clock::now() - plant2_start).count(), 2) << " s after its start" << std::endl;
+  const auto fin1 = r.obs().wait_state(1, "plant", {ecoflight::SERVICE_FINISHED, ecoflight::SERVICE_ERROR, ecoflight::SERVICE_STOPPED}, 90);
+  ASSERT_TRUE(fin1 && fin1->state == ecoflight::SERVICE_FINISHED && fin1->step == final_step.at(1))
+      << "plant 1: " << describe(r.obs().last_status(1, "plant")) << "\n"
+      << tail(r.proc("plant1").log());
+  int rc2 = -1;
+  ASSERT_NO_FATAL_FAILURE(r.wait_exit("plant2", 90, &rc2));
+  EXPECT_EQ(rc2, 0) << r.proc("plant2").log();
+  EXPECT_NE(r.proc("plant2").log().find("finished at step 2000 "), std::string::npos) << r.proc("plant2").log();
   for (const auto& k : r.keys()) {
     int rc = -1;
     ASSERT_NO_FATAL_FAILURE(r.wait_exit(k, 30, &rc));
