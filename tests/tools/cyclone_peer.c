@@ -4,9 +4,11 @@
  *   cyclone_peer request <domain> <prefix> <request_id> <timeout_s>
  *     publishes the paper's landing problem (eqs. 32-33, N = 500, t_f = 22 s, the landing
  *     incentive on) as a TrajectoryRequest, re-sent every 2 s until the trajectory service's
- *     TrajectoryReply with that id arrives (reliable, transient local; about 84 KB, fragmented),
- *     then prints how many TrajectoryAccepted acknowledgements of it came, and the reply: status, energy, iterations, the number of nodes, states and
- *     controls, and the last state, every double as %.17g.
+ *     TrajectoryReply with that id (reliable, transient local; about 84 KB, fragmented) and a
+ *     TrajectoryAccepted acknowledgement of it have both arrived (re-sent every 0.5 s once the
+ *     reply is in but no acknowledgement), then prints the reply: status, energy, iterations, the
+ *     number of nodes, states and controls, and the last state, every double as %.17g, and how
+ *     many acknowledgements came and how many requests were sent.
  *   cyclone_peer mode <domain> <prefix> <mode> <timeout_s>
  *     reads PlantState for the current step, publishes a ModeCommand (reliable) that switches
  *     the plant to <mode> (a FlightMode value) 10 steps later, re-sent every 0.5 s, until
@@ -100,39 +102,45 @@ static int request(dds_entity_t pp, const char* prefix, uint64_t id, dds_time_t 
   m.landing_incentive = true;
   m.destination_m[0] = 6070.21;
   dds_time_t next_send = 0;
-  int sent = 0, accepted = 0;
+  int sent = 0, accepted = 0, replied = 0, resent_after_reply = 0;
   while (dds_time() < deadline) {
     /* The acknowledgement (TrajectoryAccepted) is volatile: send once the service's writer of it
-     * has matched our reader too. */
-    if (writer_matched(w) && reader_matched(a) && dds_time() >= next_send) {
-      if (dds_write(w, &m) == DDS_RETCODE_OK) ++sent;
-      next_send = dds_time() + DDS_SECS(2);
+     * has matched our reader too. That is our side of the match only: the service's writer may
+     * not have matched our reader yet when it acknowledges, and the reply (transient local) can
+     * come first. A client re-sends until acknowledged (docs/topics.md), so this one does too, also
+     * after the reply: the service acknowledges the re-send as a duplicate and does not solve again. */
+    if (accepted == 0 && writer_matched(w) && reader_matched(a) && dds_time() >= next_send) {
+      if (dds_write(w, &m) == DDS_RETCODE_OK) ++sent, resent_after_reply += replied;
+      next_send = dds_time() + (replied ? DDS_MSECS(500) : DDS_SECS(2));
     }
     void* samples[1] = {NULL};
     dds_sample_info_t info[1];
     accepted += take_accepted(a, id);
-    while (dds_take(r, samples, info, 1, 1) > 0) {
+    while (!replied && dds_take(r, samples, info, 1, 1) > 0) {
       const ecoflight_TrajectoryReply* rep = samples[0];
       if (info[0].valid_data && rep->request_id == id) {
         const uint32_t n = rep->states._length;
-        /* The acknowledgement precedes the reply on another topic: take what has come. */
-        dds_sleepfor(DDS_MSECS(100));
-        accepted += take_accepted(a, id);
-        printf("accepted %d\n", accepted);
-        printf("request_id %llu\nsent %d\nstatus %d\nreason %s\nenergy_J %.17g\niterations %u\nnode_times %u\nstates %u\ncontrols %u\n",
-               (unsigned long long)rep->request_id, sent, (int)rep->status, rep->reason ? rep->reason : "", rep->energy_J, rep->iterations,
+        replied = 1;
+        printf("request_id %llu\nstatus %d\nreason %s\nenergy_J %.17g\niterations %u\nnode_times %u\nstates %u\ncontrols %u\n",
+               (unsigned long long)rep->request_id, (int)rep->status, rep->reason ? rep->reason : "", rep->energy_J, rep->iterations,
                rep->node_times_s._length, n, rep->controls._length);
         if (n > 0) {
           printf("last_state");
           for (int i = 0; i < 16; ++i) printf(" %.17g", rep->states._buffer[n - 1][i]);
           printf("\nlast_time_s %.17g\n", rep->node_times_s._buffer[rep->node_times_s._length - 1]);
         }
-        dds_return_loan(r, samples, 1);
-        return 0;
       }
       dds_return_loan(r, samples, 1);
     }
+    if (replied && accepted > 0) {
+      printf("accepted %d\nsent %d\nresent_after_reply %d\n", accepted, sent, resent_after_reply);
+      return 0;
+    }
     dds_sleepfor(DDS_MSECS(10));
+  }
+  if (replied) {
+    fprintf(stderr, "request %llu was answered but never acknowledged within the timeout (sent %d times)\n", (unsigned long long)id, sent);
+    return 1;
   }
   fprintf(stderr, "no reply to request %llu within the timeout (sent %d times; writer matched: %d)\n", (unsigned long long)id, sent,
           writer_matched(w));

@@ -320,7 +320,7 @@ TEST_F(ToolsMp, ACycloneRequestIsAnsweredAndTheCycloneReaderGetsTheWhole500NodeR
   const auto it = fkv.find("energy_J:");
   ASSERT_NE(it, fkv.end()) << f.out;
   EXPECT_NEAR(std::stod(it->second), energy, 1e-9 * energy);
-  std::cout << "Cyclone request 7001: " << kv["states"] << " nodes, " << kv["energy_J"] << " J, sent " << kv["sent"] << " time(s), accepted " << kv["accepted"]
+  std::cout << "Cyclone request 7001: " << kv["states"] << " nodes, " << kv["energy_J"] << " J, sent " << kv["sent"] << " time(s) (" << kv["resent_after_reply"] << " after the reply), accepted " << kv["accepted"]
             << "; Fast DDS client 7002: " << it->second << " J" << std::endl;
   svc->signal(SIGTERM);
   EXPECT_TRUE(svc->wait_for(20));
