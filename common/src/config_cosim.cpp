@@ -25,8 +25,9 @@ void add_cosim(SchemaBuilder& b) {
   b.text("sim.end_with", EF_FIELD(cosim.sim.end_with),
          "Comma-separated services whose end ends the plant's run in either time mode (FINISHED: normally; ERROR/STOPPED: exit 13), e.g. mission");
   b.boolean("sim.plant_state_reliable", EF_FIELD(cosim.sim.plant_state_reliable),
-            "PlantState is sent reliably, so the energy monitor gets every step without the plant waiting for it each time: lockstep then "
-            "waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results are bit-identical");
+            "PlantState (and EnergyState's writer) are reliable, so the energy monitor gets every step without the plant waiting for it "
+            "each time: lockstep then waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results "
+            "are bit-identical");
   b.number("sim.busy_timeout_s", EF_FIELD(cosim.sim.busy_timeout_s), positive, "s",
            "Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long");
   b.number("sim.liveliness_timeout_s", EF_FIELD(cosim.sim.liveliness_timeout_s), positive, "s",

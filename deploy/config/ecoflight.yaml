@@ -61,7 +61,7 @@ sim:
   lockstep_resend_s: 0.05  # [s] Lockstep: re-publish the current plant state this long after it while waiting (a lost best-effort sample costs this)
   lockstep_resend_max_s: 0.05  # [s] Lockstep: each further re-send of a step waits twice as long as the last, up to this (a long wait, e.g. for a plan, does not flood)
   end_with: ""  # [-] Comma-separated services whose end ends the plant's run in either time mode (FINISHED: normally; ERROR/STOPPED: exit 13), e.g. mission
-  plant_state_reliable: false  # [-] PlantState is sent reliably, so the energy monitor gets every step without the plant waiting for it each time: lockstep then waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results are bit-identical
+  plant_state_reliable: false  # [-] PlantState (and EnergyState's writer) are reliable, so the energy monitor gets every step without the plant waiting for it each time: lockstep then waits for the monitor only at the cruise regulator's ticks (its output is consumed there); results are bit-identical
   busy_timeout_s: 300  # [s] Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long
   liveliness_timeout_s: 5  # [s] A waited-for participant whose heartbeat is older than this is silent (maybe killed): the plant waits for its restart
   lockstep_rejoin_timeout_s: 60  # [s] Lockstep: a waited-for participant silent this long after its last heartbeat (killed, not restarted) ends the run (exit 11); a restarted instance within it resumes from the plant's snapshot and answers the pending step

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <condition_variable>
@@ -172,10 +173,11 @@ int run(edds::ServiceContext& ctx) {
   Clock::time_point energy_reader_since{};
   bool energy_received = false;
   int energy_reader_remade = 0;
-  auto subscribe_energy = [&] {
-    if (energy_reader) return;
+  std::atomic<bool> energy_wanted{false};  // samples before the landing are dropped in the listener
+  auto make_energy_reader = [&] {
     energy_reader_since = Clock::now();
     energy_reader = P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
+      if (!energy_wanted.load(std::memory_order_relaxed)) return;
       EnergyView v{e.step(), e.sim_time_ns(), e.energy_eq28_J(), e.energy_phase_eq28_J(), e.energy_cruise_epm_J(),
                    e.usable_energy_left_fraction(), e.state_of_charge(), e.total_power_eq28_W()};
       in.push([&] {
@@ -184,6 +186,19 @@ int run(edds::ServiceContext& ctx) {
       });
     });
   };
+  auto subscribe_energy = [&] {
+    if (energy_wanted.exchange(true)) return;
+    if (energy_reader) {
+      energy_reader_since = Clock::now();  // made at the start (secured): its patience starts now
+      return;
+    }
+    make_energy_reader();
+  };
+  // Secured, the reader is made at the start with the other endpoints and drops what comes before
+  // the landing: the endpoints seen failing to connect were all made after their peers had
+  // authenticated, and a secured mission's energy-state reader made at the landing stayed at 0
+  // matched writers through all five remakes (docs/security.md).
+  if (P.secured()) make_energy_reader();
   P.reader_with_info<ecoflight::TrajectoryReplyPubSubType>(
       edds::topic::kTrajectoryReply, edds::QosClass::Latched,
       [&](const ecoflight::TrajectoryReply& r, const eprosima::fastdds::dds::SampleInfo& info) {
@@ -367,7 +382,7 @@ int run(edds::ServiceContext& ctx) {
       if (auto it = sent.find(id); it != sent.end() && std::find(it->second.begin(), it->second.end(), rel) != it->second.end())
         unacked.erase(id);
     if (!energies.empty()) energy_received = true;
-    if (energy_reader && !energy_received && remake_due(energy_reader_since, energy_reader_remade)) {
+    if (energy_wanted && energy_reader && !energy_received && remake_due(energy_reader_since, energy_reader_remade)) {
       eprosima::fastdds::dds::SubscriptionMatchedStatus st;
       energy_reader->get_subscription_matched_status(st);
       ++energy_reader_remade;
@@ -376,7 +391,7 @@ int run(edds::ServiceContext& ctx) {
                    energy_reader_remade == kMaxRemakes ? "; is the energy monitor running?" : "");
       P.delete_reader(energy_reader);
       energy_reader = nullptr;
-      subscribe_energy();
+      make_energy_reader();
     }
     for (const auto& e : energies) handle(core.on_energy(e));
     for (auto& [rep, rel] : replies) {

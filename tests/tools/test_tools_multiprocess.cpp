@@ -428,8 +428,11 @@ TEST_F(ToolsMp, TheOfficialFoxgloveClientDecodesPlantAndEnergyStatesFromTheBridg
 
 TEST_F(ToolsMp, TheDashboardDrawsTheWholeMissionLiveInHeadlessChromium) {
   // The whole delivery flight (ecoflight-launch, lockstep) with the bridge, watched by the page.
+  // The flight waits for the page to connect (--bridge-wait-viewer): since issue 11's speed-ups it
+  // takes some 12 s, and under the suite's load the page connected 20 s after the bridge started,
+  // after the bridge had gone ("WebSocket connection ... refused").
   std::vector<std::string> argv{ECOFLIGHT_LAUNCH_BIN, "-b", ECOFLIGHT_BUILD_ROOT, "-o", (dir_ / "launch").string(), "--bridge", "0",
-                                "--bridge-linger", "3"};
+                                "--bridge-linger", "3", "--bridge-wait-viewer", "90"};
   Child launch("launch", argv, env_, dir_ / "launch.log");
   const int port = running_bridge_port();
   ASSERT_GT(port, 0) << tail(launch.log());
@@ -444,6 +447,7 @@ TEST_F(ToolsMp, TheDashboardDrawsTheWholeMissionLiveInHeadlessChromium) {
   const auto code = launch.wait_for(120);
   EXPECT_EQ(code.value_or(-1), 0) << tail(launch.log());
   EXPECT_TRUE(fs::exists(shot) && fs::file_size(shot) > 20'000) << shot;
+  EXPECT_NE(launch.log().find("a viewer is connected"), std::string::npos) << tail(launch.log());
   std::cout << "dashboard: " << page.log() << "screenshot: " << shot << std::endl;
 }
 

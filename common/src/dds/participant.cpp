@@ -185,6 +185,7 @@ Participant::Participant(const Settings& settings, const std::string& name, fdds
   pq.name(name);
   apply_network_faults(pq, network_faults_from_env(), name);  // test faults: docs/reliability.md
   const std::string security = apply_security(pq, name);
+  secured_ = !security.empty();
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(settings_.domain_id), pq, discovery,
                                              fdds::StatusMask::none());
   if (!participant_ && !security.empty())

@@ -189,6 +189,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   const Settings& settings() const { return settings_; }
+  /// DDS-Security is on for this participant (ECOFLIGHT_SECURITY_DIR was set).
+  bool secured() const { return secured_; }
   /// This participant's instance id (see instance_id()).
   std::uint64_t instance() const { return instance_id(participant_->guid().guidPrefix); }
   std::string topic_name(const std::string& suffix) const { return settings_.topic_prefix + suffix; }
@@ -272,6 +274,7 @@ class Participant {
   eprosima::fastdds::dds::Topic* make_topic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
 
   Settings settings_;
+  bool secured_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
