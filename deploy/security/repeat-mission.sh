@@ -10,6 +10,7 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 BUILD=${1:-${ECOFLIGHT_BUILD_DIR:-$ROOT/build}}
 N=${2:-10}
 WORK=${3:-$(mktemp -d /tmp/ecoflight-secure-repeat.XXXXXX)}
+mkdir -p "$WORK"
 export ECOFLIGHT_DOMAIN_ID=${ECOFLIGHT_DOMAIN_ID:-231} ECOFLIGHT_TOPIC_PREFIX="secrepeat_$$/"
 landed=0 remedied=0
 for i in $(seq 1 "$N"); do
