@@ -19,7 +19,7 @@ for i in $(seq 1 "$N"); do
     > "$WORK/run$i.out" 2> "$WORK/run$i.err"
   rc=$?
   remedies=$(cat "$WORK/run$i.err" "$WORK/run$i/logs/mission.log" 2>/dev/null |
-    grep -c -E "readiness probe [0-9]+:|making it again")
+    grep -c -E "readiness probe [0-9]+:|making (it|the writer) again")
   grep -q '^outcome,landed$' "$WORK/run$i/report/summary.csv" 2>/dev/null && landed=$((landed + 1))
   [ "$remedies" -gt 0 ] && remedied=$((remedied + 1))
   echo "run $i: exit $rc in $((SECONDS - t0)) s, $remedies remedies"

@@ -140,6 +140,8 @@ int run(edds::ServiceContext& ctx) {
     ecoflight::TrajectoryRequest msg;
     Clock::time_point last_send;
     double resend_s;
+    Clock::time_point first_send;
+    std::optional<Clock::time_point> remade_at;  // the request writer made again for it (secured)
   };
   std::map<std::uint64_t, Unacked> unacked;
   const lockstep::PeerWatch::Timing optimizer_timing{cfg.cosim.sim.peer_timeout_s, std::numeric_limits<double>::infinity(), ""};
@@ -316,7 +318,7 @@ int run(edds::ServiceContext& ctx) {
       eprosima::fastrtps::rtps::WriteParams params;
       if (!request_writer.write(msg, params)) spdlog::error("DDS refused trajectory request {}", r.request_id);
       sent[r.request_id].push_back(params.sample_identity());
-      unacked[r.request_id] = Unacked{msg, Clock::now(), kFirstResendS};
+      unacked[r.request_id] = Unacked{msg, Clock::now(), kFirstResendS, Clock::now(), std::nullopt};
     }
     if (out.answer) {
       auto msg = to_msg(*out.answer, vid);
@@ -450,6 +452,22 @@ int run(edds::ServiceContext& ctx) {
       }
       auto& u = it->second;
       if (Clock::now() - u.last_send >= std::chrono::duration<double>(u.resend_s)) {
+        // Secured, a writer can count the optimizer's reader as matched while nothing it writes
+        // arrives (the flaw above: the optimizer answered 0 requests, the take-off request went
+        // unacknowledged through its re-sends and the mission aborted). After kRemakeAfter_s
+        // without an acknowledgement the writer is made again (new GUID, new key exchange) and
+        // the request re-sent once it has matched, within the same limit of kMaxRemakes.
+        if (P.secured() && Clock::now() - u.first_send > std::chrono::duration<double>(kRemakeAfter_s) &&
+            remake_due(u.remade_at.value_or(u.first_send), request_writer_remade)) {
+          ++request_writer_remade;
+          spdlog::warn("request {} not acknowledged in {:.0f} s although the request writer matched the optimizer; making the writer again "
+                       "({} of at most {})",
+                       it->first, kRemakeAfter_s, request_writer_remade, kMaxRemakes);
+          P.delete_writer(request_writer.raw());
+          request_writer = P.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
+          u.remade_at = Clock::now();
+          if (!wait_for_optimizer(kRemakeAfter_s)) spdlog::warn("the new request writer matched no optimizer in {:.0f} s", kRemakeAfter_s);
+        }
         eprosima::fastrtps::rtps::WriteParams params;
         if (request_writer.write(u.msg, params)) sent[it->first].push_back(params.sample_identity());
         spdlog::info("request {} not acknowledged after {:.1f} s: sent again", it->first, u.resend_s);
