@@ -99,7 +99,7 @@ int run(edds::ServiceContext& ctx) {
   const std::uint32_t vid = ctx.participant.settings().vehicle_id;
   // sim.plant_state_reliable: the energy states are written reliably too (keep last 16). The readers
   // (plant, regulator, recorder, mission) stay best effort, so what they get is unchanged, but the
-  // lockstep ran 25-45 % faster with Fast DDS' reliable writer than with its best-effort one
+  // lockstep ran 23-38 % faster with Fast DDS' reliable writer than with its best-effort one
   // (docs/performance.md, issue 11).
   auto writer = ctx.participant.writer<ecoflight::EnergyStatePubSubType>(
       edds::topic::kEnergyState, ctx.config.cosim.sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry);

@@ -140,8 +140,7 @@ int run(edds::ServiceContext& ctx) {
     ecoflight::TrajectoryRequest msg;
     Clock::time_point last_send;
     double resend_s;
-    Clock::time_point first_send;
-    std::optional<Clock::time_point> remade_at;  // the request writer made again for it (secured)
+    Clock::time_point unacked_since;  // first send, or the last remake of the request writer for it (secured)
   };
   std::map<std::uint64_t, Unacked> unacked;
   const lockstep::PeerWatch::Timing optimizer_timing{cfg.cosim.sim.peer_timeout_s, std::numeric_limits<double>::infinity(), ""};
@@ -263,6 +262,13 @@ int run(edds::ServiceContext& ctx) {
   // The request writer is unconnected when the optimizer's heartbeat arrives and the writer matched
   // no reader (the flaw above; 2 secured missions in 6 here before this remedy).
   int request_writer_remade = 0;
+  // Both remedies make it again the same way (a new GUID, a new key exchange), logged with the count.
+  auto remake_request_writer = [&](const std::string& why) {
+    ++request_writer_remade;
+    spdlog::warn("{}; making the writer again ({} of at most {})", why, request_writer_remade, kMaxRemakes);
+    P.delete_writer(request_writer.raw());
+    request_writer = P.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
+  };
   auto wait_for_optimizer = [&](double timeout_s) {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
     std::optional<Clock::time_point> heard_unmatched;  // since when the optimizer is heard and our writer unmatched
@@ -278,11 +284,8 @@ int run(edds::ServiceContext& ctx) {
       if (seen && st.current_count == 0) {
         if (!heard_unmatched) heard_unmatched = Clock::now();
         if (remake_due(*heard_unmatched, request_writer_remade)) {
-          ++request_writer_remade;
-          spdlog::warn("the trajectory optimizer is heard, but the request writer matched no reader in {:.0f} s; making it again ({} of at most {})",
-                       kRemakeAfter_s, request_writer_remade, kMaxRemakes);
-          P.delete_writer(request_writer.raw());
-          request_writer = P.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
+          remake_request_writer(fmt::format("the trajectory optimizer is heard, but the request writer matched no reader in {:.0f} s",
+                                            kRemakeAfter_s));
           heard_unmatched = Clock::now();
         }
       }
@@ -318,7 +321,7 @@ int run(edds::ServiceContext& ctx) {
       eprosima::fastrtps::rtps::WriteParams params;
       if (!request_writer.write(msg, params)) spdlog::error("DDS refused trajectory request {}", r.request_id);
       sent[r.request_id].push_back(params.sample_identity());
-      unacked[r.request_id] = Unacked{msg, Clock::now(), kFirstResendS, Clock::now(), std::nullopt};
+      unacked[r.request_id] = Unacked{msg, Clock::now(), kFirstResendS, Clock::now()};
     }
     if (out.answer) {
       auto msg = to_msg(*out.answer, vid);
@@ -457,15 +460,10 @@ int run(edds::ServiceContext& ctx) {
         // unacknowledged through its re-sends and the mission aborted). After kRemakeAfter_s
         // without an acknowledgement the writer is made again (new GUID, new key exchange) and
         // the request re-sent once it has matched, within the same limit of kMaxRemakes.
-        if (P.secured() && Clock::now() - u.first_send > std::chrono::duration<double>(kRemakeAfter_s) &&
-            remake_due(u.remade_at.value_or(u.first_send), request_writer_remade)) {
-          ++request_writer_remade;
-          spdlog::warn("request {} not acknowledged in {:.0f} s although the request writer matched the optimizer; making the writer again "
-                       "({} of at most {})",
-                       it->first, kRemakeAfter_s, request_writer_remade, kMaxRemakes);
-          P.delete_writer(request_writer.raw());
-          request_writer = P.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
-          u.remade_at = Clock::now();
+        if (P.secured() && remake_due(u.unacked_since, request_writer_remade)) {
+          remake_request_writer(fmt::format("request {} not acknowledged in {:.0f} s although the request writer matched the optimizer",
+                                            it->first, kRemakeAfter_s));
+          u.unacked_since = Clock::now();
           if (!wait_for_optimizer(kRemakeAfter_s)) spdlog::warn("the new request writer matched no optimizer in {:.0f} s", kRemakeAfter_s);
         }
         eprosima::fastrtps::rtps::WriteParams params;
