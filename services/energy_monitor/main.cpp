@@ -117,20 +117,47 @@ int run(edds::ServiceContext& ctx) {
     if (!writer.write(msg)) spdlog::warn("DDS refused energy state of step {}", msg.step());
   };
   // A monitor whose first plant state is not step 0 was restarted (or started late): it continues
-  // from the plant's snapshot of the last monitor output instead of from zero. Returns false when
-  // the state must wait (lockstep: the plant re-sends it, with a newer snapshot).
+  // from the plant's snapshot of the last monitor output, or from the plant's step-0 state when no
+  // monitor output came before, instead of from zero. Returns false when the state must wait
+  // (lockstep: the plant re-sends it, with a newer snapshot).
   auto resume_before = [&](const MonitorInput& in) -> bool {
     if (!resume) {
       if (!waiting_said) spdlog::info("step {}: first plant state after step 0; waiting for the plant's resume snapshot (logged once)", in.step);
       waiting_said = true;
       return false;
     }
+    const auto& samples = resume->samples();
+    // The plant's states after the one the core continues from, up to the live one: consecutive
+    // states are integrated, a state after a hole (the plant keeps at most 1024) is bridged by the
+    // plant's own integral. Returns (replayed, bridged).
+    auto replay = [&](auto first) {
+      std::uint64_t replayed = 0, bridged = 0;
+      for (auto it = first + 1; it != samples.end() && it->step() < in.step; ++it) {
+        const bool next = it->step() == core.last().step + 1;
+        const auto r = next ? core.update(input_of(*it)) : core.bridge(input_of(*it));
+        if (!r) continue;
+        ++replayed, bridged += next ? 0 : 1;
+        emit();
+      }
+      return std::make_pair(replayed, bridged);
+    };
+    auto bridged_text = [](std::uint64_t n) { return n ? fmt::format(" ({} after holes, bridged by the plant's integral)", n) : std::string(); };
     if (!resume->snapshot_valid()) {
-      spdlog::warn("step {}: no earlier energy monitor output at the plant: starting from this state (energy 0 J from here)", in.step);
+      // No monitor output yet (this monitor started after the plant): continue from the plant's
+      // step-0 state, which it keeps until the first output, so no joule of the first steps is lost.
+      if (lockstep && !samples.empty() && samples.back().step() + 1 < in.step) return false;  // the plant re-sends a newer one
+      if (samples.empty() || samples.front().step() != 0) {
+        spdlog::warn("step {}: no earlier energy monitor output and no step-0 state at the plant: starting from this state (energy 0 J from here)",
+                     in.step);
+        return true;
+      }
+      if (core.update(input_of(samples.front()))) emit();
+      const auto [replayed, bridged] = replay(samples.begin());
+      spdlog::info("started after the plant: continuing from its step-0 state; replayed {} plant states{} up to step {}", replayed,
+                   bridged_text(bridged), core.last().step);
       return true;
     }
     const auto snap = from_msg(resume->snapshot());
-    const auto& samples = resume->samples();
     const auto first = std::find_if(samples.begin(), samples.end(), [&](const auto& x) { return x.step() == snap.out.step; });
     if (first == samples.end() || snap.out.step >= in.step || (lockstep && samples.back().step() + 1 < in.step)) {
       if (!waiting_said)
@@ -140,20 +167,12 @@ int run(edds::ServiceContext& ctx) {
       return false;
     }
     core.restore(snap, input_of(*first));
-    std::uint64_t replayed = 0, bridged = 0;
-    for (auto it = first + 1; it != samples.end() && it->step() < in.step; ++it) {
-      const bool next = it->step() == core.last().step + 1;
-      const auto r = next ? core.update(input_of(*it)) : core.bridge(input_of(*it));
-      if (!r) continue;
-      ++replayed, bridged += next ? 0 : 1;
-      emit();
-    }
+    const auto [replayed, bridged] = replay(first);
     const auto& o = core.last();
     spdlog::info("resumed at step {} from the plant's snapshot: E = {:.6f} J (hover {:.3f}, take-off {:.3f}, cruise {:.3f}, landing {:.3f}), "
                  "SoC = {:.9f}, EPM cruise energy {:.6f} J, ground distance {:.6f} m; replayed {} plant states{} up to step {}",
                  snap.out.step, o.energy_eq28_J, o.energy_phase_eq28_J[0], o.energy_phase_eq28_J[1], o.energy_phase_eq28_J[2],
-                 o.energy_phase_eq28_J[3], o.state_of_charge, o.energy_cruise_epm_J, o.ground_distance_m, replayed,
-                 bridged ? fmt::format(" ({} after holes, bridged by the plant's integral)", bridged) : std::string(), o.step);
+                 o.energy_phase_eq28_J[3], o.state_of_charge, o.energy_cruise_epm_J, o.ground_distance_m, replayed, bridged_text(bridged), o.step);
     return true;
   };
   ctx.participant.reader<ecoflight::MonitorResumePubSubType>(edds::topic::kMonitorResume, edds::QosClass::Latched,

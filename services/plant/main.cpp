@@ -97,8 +97,9 @@ class ResumeKeeper {
     if (!samples_.empty() && s.step <= samples_.back().step()) return;  // a re-send
     samples_.push_back(to_record(s));
     // Keep the state of the snapshot's step (the monitor's previous input) and the newest ones.
+    // Before any monitor output the first kept state is step 0's: a monitor that starts late
+    // replays from it (or bridges from it with the plant's integral) instead of from zero energy.
     if (samples_.size() > kMaxSamples) samples_.erase(samples_.begin() + 1);
-    if (!energy_) while (samples_.size() > 1) samples_.pop_front();
   }
   /// A heartbeat of `service` from `instance`: true when it is another instance than the last one heard.
   bool heard(const std::string& service, std::uint64_t instance) {
@@ -163,22 +164,6 @@ int run(edds::ServiceContext& ctx) {
       ctx.participant.writer<ecoflight::RegulatorResumePubSubType>(edds::topic::kRegulatorResume, edds::QosClass::Latched);
   std::mutex sample_mutex;  // core.sample() is read by the loop thread and by the status listener
   PlantSample current = core.sample();
-  // A lockstep re-send repeats the step's state as first published: a command applied while
-  // waiting (airspeed setpoint, mode) shows from the next step on, so every copy of step k is the
-  // same and a follower that lost the first one records what a fault-free run records.
-  std::optional<ecoflight::PlantState> published;
-  auto publish = [&] {
-    const PlantSample s = core.sample();
-    {
-      std::lock_guard l(sample_mutex);
-      current = s;
-    }
-    if (!published || published->step() != s.step) {
-      resume.on_sample(s);
-      published = to_msg(s, vid);
-    }
-    if (!state_writer.write(*published)) spdlog::warn("DDS refused plant state of step {}", published->step());
-  };
   // Hands a follower instance that has not answered yet (a restarted one) its snapshot.
   auto publish_resumes = [&] {
     if (auto r = resume.monitor_owed(vid)) {
@@ -193,6 +178,26 @@ int run(edds::ServiceContext& ctx) {
     if (auto r = resume.regulator_owed(vid, step, time_ns)) {
       if (!regulator_resume_writer.write(*r)) spdlog::warn("DDS refused the cruise regulator's resume snapshot");
     }
+  };
+  // A lockstep re-send repeats the step's state as first published: a command applied while
+  // waiting (airspeed setpoint, mode) shows from the next step on, so every copy of step k is the
+  // same and a follower that lost the first one records what a fault-free run records.
+  std::optional<ecoflight::PlantState> published;
+  auto publish = [&] {
+    const PlantSample s = core.sample();
+    {
+      std::lock_guard l(sample_mutex);
+      current = s;
+    }
+    const bool first = !published;
+    if (!published || published->step() != s.step) {
+      resume.on_sample(s);
+      published = to_msg(s, vid);
+    }
+    if (!state_writer.write(*published)) spdlog::warn("DDS refused plant state of step {}", published->step());
+    // A monitor heard before the first state got a snapshot without it: it needs the first state to
+    // continue from should it miss the live one (real time: the plant does not wait for it).
+    if (first) publish_resumes();
   };
   // Step 0 may also wait for passive subscribers (the recorder), so they see the whole run. Once
   // that many have matched the condition holds (a reader leaving later, e.g. another vehicle's

@@ -74,3 +74,7 @@ set_tests_properties(mission_restart_lockstep mission_restart_realtime PROPERTIE
 # built into ecoflight_restart_multiprocess_tests (the same services and definitions).
 add_test(NAME net_loss10_mission COMMAND ecoflight_restart_multiprocess_tests --gtest_filter=MissionNetFaults.Loss10LockstepWholeMissionLandsAsWithoutFaults)
 set_tests_properties(net_loss10_mission PROPERTIES TIMEOUT 1200 LABELS "mission;multiprocess;netfaults" RESOURCE_LOCK cosim_cpu)
+# The same with U[0, 50] ms on every received user datagram instead: about 12 steps/s, minutes of
+# wall time, so `extended` (ECOFLIGHT_TEST_EXTENDED=1 scripts/test.sh, or ctest -L extended).
+add_test(NAME net_jitter50_mission COMMAND ecoflight_restart_multiprocess_tests --gtest_filter=MissionNetFaults.Jitter50LockstepWholeMissionLandsAsWithoutFaults)
+set_tests_properties(net_jitter50_mission PROPERTIES TIMEOUT 2600 LABELS "mission;multiprocess;netfaults;extended" RESOURCE_LOCK cosim_cpu)

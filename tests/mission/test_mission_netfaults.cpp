@@ -153,10 +153,13 @@ std::string throughput(const std::string& plant_log) {
   return l.empty() ? "no throughput line" : l.back().substr(l.back().find("throughput:"));
 }
 
-TEST(MissionNetFaults, Loss10LockstepWholeMissionLandsAsWithoutFaults) {
+/// The whole mission with `faults` against a fault-free one flown at the same time; `drop_percent`
+/// and `jitter_ms` are what every service's transport must have applied.
+void expect_same_flight_under(const std::string& name, const std::map<std::string, std::string>& faults, double drop_percent, double jitter_ms,
+                              double timeout_s) {
   const int domain = 1 + 2 * static_cast<int>(::getpid() % 115);
   FaultedMission clean("clean", domain, {});
-  FaultedMission faulted("loss10", domain + 1, {{"ECOFLIGHT_NET_DROP_PERCENT", "10"}, {"ECOFLIGHT_NET_SEED", "7"}});
+  FaultedMission faulted(name, domain + 1, faults);
   auto ready_clean = clean.start_followers();
   auto ready_faulted = faulted.start_followers();
   const auto rc_clean = ready_clean->wait_for(120), rc_faulted = ready_faulted->wait_for(120);
@@ -164,7 +167,7 @@ TEST(MissionNetFaults, Loss10LockstepWholeMissionLandsAsWithoutFaults) {
   ASSERT_TRUE(rc_faulted.has_value() && *rc_faulted == 0) << "faulted services not up: " << ready_faulted->log();
   clean.start("plant");
   faulted.start("plant");
-  const double t_clean = clean.finish(300), t_faulted = faulted.finish(1100);
+  const double t_clean = clean.finish(300), t_faulted = faulted.finish(timeout_s);
   ASSERT_FALSE(::testing::Test::HasFailure());
 
   const auto a = clean.summary(), b = faulted.summary();
@@ -210,9 +213,20 @@ TEST(MissionNetFaults, Loss10LockstepWholeMissionLandsAsWithoutFaults) {
   // Every service's transport lost its share, the optimizer's included (its requests, the
   // acknowledgements and fragment NACKs of its replies).
   for (const auto& s : kFollowers)
-    test_support::expect_fault_applied(s, faulted.log(s), 10, 0, s == "trajectory_optimizer" ? 100 : 1000);
-  test_support::expect_fault_applied("plant", faulted.log("plant"), 10, 0, 1000);
+    test_support::expect_fault_applied(s, faulted.log(s), drop_percent, jitter_ms, s == "trajectory_optimizer" ? 100 : 1000);
+  test_support::expect_fault_applied("plant", faulted.log("plant"), drop_percent, jitter_ms, 1000);
   for (const auto& s : kFollowers) EXPECT_EQ(clean.log(s).find("network faults injected"), std::string::npos) << s << " (fault-free run)";
+}
+
+TEST(MissionNetFaults, Loss10LockstepWholeMissionLandsAsWithoutFaults) {
+  expect_same_flight_under("loss10", {{"ECOFLIGHT_NET_DROP_PERCENT", "10"}, {"ECOFLIGHT_NET_SEED", "7"}}, 10, 0, 1100);
+}
+
+// Every received user datagram of every service held U[0, 50] ms (reordering them): lockstep costs
+// one delayed hop per exchange, so this flight takes minutes (the `extended` label,
+// docs/reliability.md), and must land exactly as without the delays.
+TEST(MissionNetFaults, Jitter50LockstepWholeMissionLandsAsWithoutFaults) {
+  expect_same_flight_under("jitter50", {{"ECOFLIGHT_NET_JITTER_MS", "50"}, {"ECOFLIGHT_NET_SEED", "7"}}, 0, 50, 2400);
 }
 
 }  // namespace

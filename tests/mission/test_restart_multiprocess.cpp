@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -20,6 +21,7 @@
 #include <random>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "child_process.hpp"
@@ -261,26 +263,117 @@ TEST_F(Restart, EnergyMonitorRestartedLateReplaysThePlantStatesItMissedNothingLo
   kill_and_restart("energy_monitor", 5, opt);
 }
 
-TEST(RestartRealTime, EnergyMonitorKilledInCruiseResumesTotalsBridgeTheHoleWithThePlantsIntegral) {
-  const char* env = std::getenv("ECOFLIGHT_RESTART_SEED");
-  const unsigned seed = env ? static_cast<unsigned>(std::stoul(env)) : static_cast<unsigned>(std::random_device{}());
-  std::mt19937 rng(seed);
-  const std::uint64_t offset = std::uniform_int_distribution<std::uint64_t>(50, 3000)(rng);
-  std::cout << "real time: seed " << seed << ", kill at cruise + " << offset << " steps" << std::endl;
-  Options opt;
-  opt.realtime = true;
-  const auto o = fly("realtime_kill_monitor", 4, "energy_monitor", offset, opt);
-  ASSERT_TRUE(o.summary.count("outcome"));
-  EXPECT_EQ(o.summary.at("outcome"), "landed");
-  // Real time: the plant did not wait; the steps the monitor missed are the plant's CVODE integral.
+/// The monitor's total against the plant's eq. (28) integral.
+double monitor_vs_plant(const Outcome& o) {
   const double mon = std::stod(o.summary.at("monitor_energy_eq28_J")), pl = std::stod(o.summary.at("plant_energy_eq28_J"));
   const double rel = std::abs(mon - pl) / pl;
   std::cout << "  monitor " << o.summary.at("monitor_energy_eq28_J") << " J, plant " << o.summary.at("plant_energy_eq28_J")
             << " J, relative difference " << rel << std::endl;
-  EXPECT_LT(rel, 1e-3) << "the restarted monitor's total is not the plant's";
-  const std::string restarted = read_file(o.dir / "energy_monitor_restarted.log");
-  EXPECT_NE(restarted.find("resumed at step"), std::string::npos) << tail(restarted);
-  std::cout << "  restarted monitor's log:\n" << tail(restarted) << std::endl;
+  return rel;
+}
+
+/// Real time at 5x: `victim` killed at a random step of the cruise and restarted at once; the plant
+/// never waits, so the mission must land all the same. The steps the monitor missed (while it was
+/// down, or before its reader matched: in real time the plant does not wait for it) are bridged by
+/// the plant's CVODE integral, and a best-effort state lost on the way is integrated over as one
+/// longer step, so the monitor agrees with the plant to 1e-5 here (5.6e-8 measured, the CVODE
+/// error; a monitor that began at 0 J after missing the first steps on the pad was 2.9e-5 off,
+/// docs/reliability.md "Measured"). Returns the restarted process' log, which must say `said`.
+std::string realtime_kill(const std::string& victim, int index, const std::string& said, Outcome* out) {
+  const char* env = std::getenv("ECOFLIGHT_RESTART_SEED");
+  const unsigned seed = env ? static_cast<unsigned>(std::stoul(env)) : static_cast<unsigned>(std::random_device{}());
+  std::mt19937 rng(seed);
+  const std::uint64_t offset = std::uniform_int_distribution<std::uint64_t>(50, 3000)(rng);
+  std::cout << "real time, " << victim << ": seed " << seed << " (ECOFLIGHT_RESTART_SEED=" << seed << " repeats it), kill at cruise + " << offset
+            << " steps" << std::endl;
+  Options opt;
+  opt.realtime = true;
+  *out = fly("realtime_kill_" + victim, index, victim, offset, opt);
+  if (!out->summary.count("outcome")) {
+    ADD_FAILURE() << "no mission report";
+    return {};
+  }
+  EXPECT_EQ(out->summary.at("outcome"), "landed");
+  EXPECT_LT(monitor_vs_plant(*out), 1e-5) << "the monitor's total is not the plant's";
+  for (const auto& line : test_support::lines_with(read_file(out->dir / "energy_monitor.log"), "started after the plant"))
+    std::cout << "  the first monitor: " << line.substr(line.find("started after")) << std::endl;
+  const std::string restarted = read_file(out->dir / (victim + "_restarted.log"));
+  EXPECT_NE(restarted.find(said), std::string::npos) << tail(restarted);
+  std::cout << "  restarted " << victim << "'s log:\n" << tail(restarted) << std::endl;
+  return restarted;
+}
+
+TEST(RestartRealTime, EnergyMonitorKilledInCruiseResumesTotalsBridgeTheHoleWithThePlantsIntegral) {
+  Outcome o;
+  realtime_kill("energy_monitor", 4, "resumed at step", &o);
+}
+
+// The regulator rejoins from the plant's snapshot of its PID state; meanwhile the plant flew its
+// last command (plant.command_timeout_s is 200 s here). The commands after the kill are the
+// restarted regulator's.
+TEST(RestartRealTime, CruiseRegulatorKilledInCruiseResumesItsPidStateAndCommandsAgain) {
+  Outcome o;
+  realtime_kill("cruise_regulator", 6, "resumed at step", &o);
+  const auto cmds = steps_of(o.dir / "rec" / "airspeed_command.csv");
+  const auto after = std::count_if(cmds.begin(), cmds.end(), [&](std::uint64_t k) { return k > o.kill_step; });
+  EXPECT_GT(after, 0) << "no airspeed command after the kill at step " << o.kill_step << ": the restarted regulator never commanded";
+  std::cout << "  " << after << " airspeed commands after the kill at step " << o.kill_step << " (of " << cmds.size() << ")" << std::endl;
+}
+
+// In real time nothing waits for the recorder: the steps flown while it was down are lost to it.
+// It must append (never truncate), write whole lines only, and list the hole in gaps.csv as
+// `recorder_restart`: every step missing from the per-step files is a listed gap.
+TEST(RestartRealTime, RecorderKilledInCruiseAppendsWholeLinesAndListsTheHole) {
+  Outcome o;
+  realtime_kill("recorder", 7, "resuming the recording", &o);
+  ASSERT_TRUE(o.summary.count("outcome"));
+  // The gaps listed, per topic: [first, last] inclusive.
+  std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> listed;
+  std::map<std::string, std::string> reasons;
+  {
+    std::ifstream g(o.dir / "rec" / "gaps.csv");
+    std::string line;
+    std::getline(g, line);
+    while (std::getline(g, line)) {
+      std::vector<std::string> f;
+      std::istringstream in(line);
+      for (std::string x; std::getline(in, x, ',');) f.push_back(x);
+      ASSERT_EQ(f.size(), 5u) << "gaps.csv: " << line;
+      listed[f[0]].emplace_back(std::stoull(f[1]), std::stoull(f[2]));
+      reasons[f[0]] += f[4] + " ";
+      EXPECT_EQ(std::stoull(f[3]), std::stoull(f[2]) - std::stoull(f[1]) + 1) << line;
+    }
+  }
+  for (const char* topic : {"plant_state", "energy_state"}) {
+    const fs::path file = o.dir / "rec" / (std::string(topic) + ".csv");
+    // Whole lines: every row has the header's number of fields and ends with a newline.
+    const std::string text = read_file(file);
+    ASSERT_FALSE(text.empty()) << file;
+    EXPECT_EQ(text.back(), '\n') << file << " ends in a partial line";
+    const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+    std::istringstream in(text);
+    std::string header, line;
+    std::getline(in, header);
+    std::size_t bad = 0;
+    while (std::getline(in, line)) bad += fields(line) != fields(header);
+    EXPECT_EQ(bad, 0u) << file << ": rows with another number of fields than the header";
+    // No duplicate; every hole is a listed gap, and the kill made at least one.
+    const auto steps = steps_of(file);
+    ASSERT_GE(steps.size(), 2u) << file;
+    std::size_t holes = 0, unlisted = 0;
+    for (std::size_t i = 1; i < steps.size(); ++i) {
+      ASSERT_GT(steps[i], steps[i - 1]) << file << ": step " << steps[i] << " after " << steps[i - 1];
+      if (steps[i] == steps[i - 1] + 1) continue;
+      ++holes;
+      const auto& l = listed[topic];
+      unlisted += std::find(l.begin(), l.end(), std::make_pair(steps[i - 1] + 1, steps[i] - 1)) == l.end();
+    }
+    EXPECT_GE(holes, 1u) << file << ": no hole although the recorder was down in real time";
+    EXPECT_EQ(unlisted, 0u) << file << ": holes not listed in gaps.csv";
+    EXPECT_NE(reasons[topic].find("recorder_restart"), std::string::npos) << topic << ": " << reasons[topic];
+    std::cout << "  " << topic << ": " << steps.size() << " rows, steps " << steps.front() << ".." << steps.back() << ", " << holes
+              << " holes, each listed in gaps.csv (" << reasons[topic] << ")" << std::endl;
+  }
 }
 
 }  // namespace
