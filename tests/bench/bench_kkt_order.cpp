@@ -8,12 +8,16 @@
 // project's own kernel (stagewise_ldl.cpp, through the MA27 entry points Ipopt calls) on the same
 // matrix in Ipopt's layout (variables, then constraints) with the stage-order hint: the issue-11
 // comparison of Eigen's SimplicialLDLT (natural order on the stage-permuted matrix, inertia from
-// the signs of D) against ours, in one run. Prints nnz(L) and the mean numeric factorisation time.
+// the signs of D) against ours, in one run; then Eigen in our kernel's place (the values copied in,
+// our two rank rules applied from L and D afterwards), and ours again to show order effects. Prints
+// nnz(L) and the mean numeric factorisation time.
 // Usage: ecoflight_bench_kkt_order [N] [repeats]
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -74,6 +78,56 @@ void report(const char* name, const SpMat& a, int repeats) {
               ldlt.info() == Eigen::Success ? "ok" : "FAILED");
 }
 
+/// Eigen's SimplicialLDLT standing in for our kernel, timed for what the MA27 shim would have to
+/// do with it: scatter the values into the (stage-permuted) matrix, factor with the natural order,
+/// then apply our two rank rules (stagewise_ldl.cpp: |d_k| against the largest entry of row k and
+/// against the terms d_k is the difference of, |a_kk| + sum_i l_ki^2 |d_i|) from L and D after the
+/// fact, and count the negative pivots. Eigen cannot stop at the first bad pivot, so it always
+/// factors the whole matrix.
+void report_eigen_in_our_place(const char* name, const SpMat& a, int repeats) {
+  SpMat m = a;
+  m.makeCompressed();
+  const std::vector<double> values(m.valuePtr(), m.valuePtr() + m.nonZeros());
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt;
+  ldlt.analyzePattern(m);
+  const int n = static_cast<int>(m.rows());
+  std::vector<double> rowmax(static_cast<std::size_t>(n)), size(static_cast<std::size_t>(n));
+  int rank = n, negative = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < repeats; ++r) {
+    std::copy(values.begin(), values.end(), m.valuePtr());  // the scatter of Ipopt's values
+    ldlt.factorize(m);
+    std::fill(rowmax.begin(), rowmax.end(), 0.0);
+    std::fill(size.begin(), size.end(), 0.0);
+    for (int j = 0; j < n; ++j)
+      for (SpMat::InnerIterator it(m, j); it; ++it)
+        if (it.row() >= j) {
+          const auto i = static_cast<std::size_t>(it.row());
+          rowmax[i] = std::max(rowmax[i], std::abs(it.value()));
+          if (it.row() == j) size[i] += std::abs(it.value());
+        }
+    const auto& L = ldlt.matrixL().nestedExpression();
+    const auto& D = ldlt.vectorD();
+    for (int j = 0; j < n; ++j)
+      for (SpMat::InnerIterator it(L, j); it; ++it)
+        if (it.row() > j) size[static_cast<std::size_t>(it.row())] += it.value() * it.value() * std::abs(D[j]);
+    rank = n, negative = 0;
+    for (int k = 0; k < n; ++k) {
+      const double dk = D[k];
+      if (!std::isfinite(dk) || std::abs(dk) <= 1e-13 * std::max(1.0, rowmax[static_cast<std::size_t>(k)]) ||
+          std::abs(dk) <= 1e-14 * size[static_cast<std::size_t>(k)]) {
+        rank = k;
+        break;
+      }
+      negative += dk < 0.0;
+    }
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  std::printf("%-28s nnz(L) %9ld  factorisation %8.2f ms  negative pivots %d  %s (rank %d of %d)\n", name,
+              static_cast<long>(ldlt.matrixL().nestedExpression().nonZeros()), std::chrono::duration<double, std::milli>(t1 - t0).count() / repeats,
+              negative, rank == n ? "ok" : "RANK DEFICIENT", rank, n);
+}
+
 /// The project's kernel through Ipopt's MA27 sequence (analysis, then `repeats` factorisations of
 /// the same values), rows ordered by `hint`.
 void report_stagewise(const char* name, const SpMat& a, const ecoflight::trajopt::kkt::OrderingHint& hint, int repeats) {
@@ -127,5 +181,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < kDefects; ++i) hint.con_key.push_back(k * (kVars + kDefects) + kVars + i);
   hint.con_equality.assign(hint.con_key.size(), 1);
   report_stagewise("ours (stagewise_ldl, hinted)", split, hint, repeats);
+  report_eigen_in_our_place("Eigen + our rank rules", staged, repeats);
+  report_stagewise("ours again (order effects)", split, hint, repeats);
   return 0;
 }
