@@ -49,6 +49,8 @@ void add_optimizer(SchemaBuilder& b) {
             "Ipopt print_timing_statistics: where the solve time went (kept in the Solution, printed by ecoflight-plan --timing)");
   b.text("optimizer.ipopt.options", EF_FIELD(optimizer.ipopt.options),
          "Any further Ipopt options as \"name=value;name=value\" (integer, number or string; applied last)");
+  b.text("optimizer.ipopt.warm_options", EF_FIELD(optimizer.ipopt.warm_options),
+         "Ipopt options for warm re-solves only (a warm start with multipliers), same syntax, applied after optimizer.ipopt.options");
 }
 
 }  // namespace ecoflight::schema

@@ -158,6 +158,7 @@ optimizer:
     print_level: 0  # [-] Ipopt print_level (its own console output)
     print_timing_statistics: false  # [-] Ipopt print_timing_statistics: where the solve time went (kept in the Solution, printed by ecoflight-plan --timing)
     options: ""  # [-] Any further Ipopt options as "name=value;name=value" (integer, number or string; applied last)
+    warm_options: ""  # [-] Ipopt options for warm re-solves only (a warm start with multipliers), same syntax, applied after optimizer.ipopt.options
 mission:
   rate_hz: 10  # [Hz] Mission ticks in sim time (its period must be a multiple of sim.step_ns); lockstep: the plant waits for each
   origin_x_m: 0  # [m] Take-off pad, earth x

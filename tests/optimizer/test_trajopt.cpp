@@ -253,6 +253,35 @@ TEST(TrajoptInterface, IpoptOptionsStringIsValidated) {
   EXPECT_THROW(TrajectoryOptimizer(kPaper, c), ConfigError);
 }
 
+TEST(TrajoptInterface, WarmOptionsAreValidatedUnderTheirOwnKeyAndReachOnlyWarmReSolves) {
+  OptimizerConfig c = config();
+  c.ipopt.warm_options = "mu_init=1e-7";
+  EXPECT_NO_THROW(TrajectoryOptimizer(kPaper, c));
+  for (const char* bad : {"no_such_option=3", "tol", "max_iter=abc"}) {
+    c.ipopt.warm_options = bad;
+    try {
+      TrajectoryOptimizer opt(kPaper, c);
+      ADD_FAILURE() << "warm_options '" << bad << "' accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("optimizer.ipopt.warm_options"), std::string::npos) << e.what();
+    }
+  }
+  // A cold solve ignores them (max_iter=1 would stop it at once), a warm re-solve obeys them.
+  c.nodes = 60;
+  c.ipopt.warm_options = "max_iter=1";
+  const TrajectoryOptimizer opt(kPaper, c);
+  const Problem p = paper_landing(22.0, true);
+  const Solution s = opt.solve(p);
+  ASSERT_TRUE(s.success) << s.status_text;
+  EXPECT_GT(s.iterations, 1);
+  Problem w = p;
+  const std::size_t k1 = 3;
+  w.x0 = s.x[k1];
+  w.tf_s = p.tf_s - s.t_s[k1];
+  const Solution ws = opt.solve(w, WarmStart{&s, s.t_s[k1], true});
+  EXPECT_LE(ws.iterations, 1) << ws.status_text;
+}
+
 TEST(TrajoptInterface, FreeFinalStatesAndCsvRoundTrip) {
   // A short custom hop with free final attitude and motor speeds, small N; CSV has the exact
   // header and reads back to 17 significant digits.

@@ -34,6 +34,7 @@ struct OptimizerIpopt {
   int print_level = 0;               // Ipopt's own console output; progress comes from the callback
   bool print_timing_statistics = false;
   std::string options;               // extra "name=value;..." pairs
+  std::string warm_options;          // the same, for warm re-solves only (applied after `options`)
 };
 
 struct OptimizerConfig {

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   double warm_offset = 0.0, resolve_from = -1.0;
   int print_level = -1;
   bool quiet = false, timing = false, check = false;
-  std::string tilt, ipopt_opts, guess, linear_solver;
+  std::string tilt, ipopt_opts, ipopt_warm_opts, guess, linear_solver;
   int coarse_nodes = -1;
   add_problem_flags(app, flags);
   app.add_option("-c,--config", config_file, "ecoflight YAML config file (optimizer.* and vehicle keys)");
@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   app.add_option("--initial-guess", guess, "hover or linear (default: optimizer.initial_guess)")
       ->check(CLI::IsMember({"hover", "linear"}));
   app.add_option("--ipopt", ipopt_opts, "Extra Ipopt options 'name=value;name=value' (appended to the config's)");
+  app.add_option("--ipopt-warm", ipopt_warm_opts,
+                 "Extra Ipopt options for warm re-solves only (--resolve-from, --warm-start with multipliers; appended to optimizer.ipopt.warm_options)");
   app.add_option("--print-level", print_level, "Ipopt print_level (default: optimizer.ipopt.print_level)")->check(CLI::Range(0, 12));
   app.add_option("-o,--output", out_csv, "Write the trajectory CSV here (after a failed solve: Ipopt's last iterate)");
   app.add_option("--warm-start", warm_csv, "Warm start from a trajectory CSV written by this tool");
@@ -69,6 +71,7 @@ int main(int argc, char** argv) {
       cfg.optimizer.ipopt.print_timing_statistics = true;
     }
     if (!ipopt_opts.empty()) cfg.optimizer.ipopt.options += ";" + ipopt_opts;
+    if (!ipopt_warm_opts.empty()) cfg.optimizer.ipopt.warm_options += ";" + ipopt_warm_opts;
     validate(cfg);
   } catch (const ConfigError& e) {
     std::cerr << "ecoflight-plan: " << e.what() << "\n";

@@ -37,7 +37,7 @@ std::string trim(const std::string& s) {
 }
 
 /// Parses "name=value;name=value" (empty entries ignored). Throws ConfigError on bad syntax.
-std::vector<OptionPair> parse_options(const std::string& text) {
+std::vector<OptionPair> parse_options(const std::string& text, const char* key = "optimizer.ipopt.options") {
   std::vector<OptionPair> out;
   std::stringstream ss(text);
   std::string item;
@@ -46,7 +46,7 @@ std::vector<OptionPair> parse_options(const std::string& text) {
     if (item.empty()) continue;
     const auto eq = item.find('=');
     if (eq == std::string::npos || trim(item.substr(0, eq)).empty() || trim(item.substr(eq + 1)).empty())
-      throw ConfigError("optimizer.ipopt.options", "expected name=value, got '" + item + "'");
+      throw ConfigError(key, "expected name=value, got '" + item + "'");
     out.push_back({trim(item.substr(0, eq)), trim(item.substr(eq + 1))});
   }
   return out;
@@ -169,6 +169,10 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_app(const OptimizerConfig& c, bool
   for (const auto& [name, value] : parse_options(c.ipopt.options))
     if (!set_option(*app, name, value))
       throw ConfigError("optimizer.ipopt.options", "Ipopt rejected option '" + name + "=" + value + "'");
+  if (warm)
+    for (const auto& [name, value] : parse_options(c.ipopt.warm_options, "optimizer.ipopt.warm_options"))
+      if (!set_option(*app, name, value))
+        throw ConfigError("optimizer.ipopt.warm_options", "Ipopt rejected option '" + name + "=" + value + "'");
   return app;
 }
 
@@ -211,7 +215,8 @@ TrajectoryOptimizer::TrajectoryOptimizer(const Vehicle& vehicle, const Optimizer
       max_speed_(vehicle.p.motor.max_speed_radps),
       hover_speed_(vehicle.d.hover_speed_radps),
       incentive_k_(vehicle.p.landing.incentive_decay_rate_pm2) {
-  make_app(config_);  // validates optimizer.ipopt.options now rather than at the first solve
+  make_app(config_);        // validates optimizer.ipopt.options now rather than at the first solve
+  make_app(config_, true);  // and optimizer.ipopt.warm_options
 }
 
 DynamicsOptions TrajectoryOptimizer::dynamics_options(const Problem& p) const {
