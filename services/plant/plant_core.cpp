@@ -206,6 +206,15 @@ void PlantCore::on_motor_command(const std::array<double, 4>& a, std::int64_t) {
       spdlog::warn("plant: ignoring motor command with non-finite accelerations");
       return;
     }
+  // The flight controller's own limit bounds an outside controller too: -1e300 rad/s^2, held for
+  // one step, made CVODE fail (found by tests/fuzz).
+  const double limit = controller_->gains().max_motor_accel_radps2;
+  for (double v : a)
+    if (std::abs(v) > limit) {
+      spdlog::warn("plant: ignoring motor command {:.6g}, {:.6g}, {:.6g}, {:.6g} rad/s^2: beyond the motors' {:.6g} rad/s^2", a[0], a[1], a[2],
+                   a[3], limit);
+      return;
+    }
   motor_cmd_ = a;
 }
 
@@ -279,7 +288,14 @@ void PlantCore::control() {
       break;
     }
     case PlantMode::Motor:
-      for (int k = 0; k < 4; ++k) out.u[k] = motor_cmd_[k];
+      // A motor stops accelerating at its limits: at rest (no reverse) and, with
+      // plant.clamp_motor_speed, at omega_max.
+      for (int k = 0; k < 4; ++k) {
+        out.u[k] = motor_cmd_[k];
+        const double w = x[sx::W1 + k];
+        if ((w <= 0.0 && out.u[k] < 0.0) || (cfg_.clamp_motor_speed && w >= vehicle_.p.motor.max_speed_radps && out.u[k] > 0.0))
+          out.u[k] = 0.0, out.saturated = true;
+      }
       break;
     case PlantMode::Idle: out = controller_->spin_down(x); break;
     case PlantMode::Land:

@@ -124,6 +124,28 @@ TEST(PlantCore, MotorModeAppliesCommandedAccelerations) {
   EXPECT_EQ(s.last_input_radps2[0], 10.0);
 }
 
+TEST(PlantCore, MotorCommandsBeyondTheMotorsAreRefusedAndAStoppedMotorDoesNotReverse) {
+  // Found by tests/fuzz: -1e300 rad/s^2 held for one step made CVODE fail.
+  Config c = default_config();
+  c.cosim.plant.initial_mode = "motor";
+  PlantCore p(Vehicle::from(c.params), c.cosim);
+  const double w0 = p.sample().x[sx::W1];
+  p.on_motor_command({-1e300, 0.0, 0.0, 0.0}, 0);  // refused: the flight controller's 4e4 rad/s^2 limit
+  p.on_motor_command({0.0, 4.1e4, 0.0, 0.0}, 0);   // refused
+  ASSERT_NO_THROW(run(p, 0.5));
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(p.sample().x[sx::W1 + i], w0) << "motor " << i;
+  // The fastest allowed deceleration stops motor 1 within 0.03 s; it then stays at rest instead of
+  // spinning backwards, and the plant says the motors are saturated.
+  p.on_motor_command({-4e4, 0.0, 0.0, 0.0}, 0);
+  ASSERT_NO_THROW(run(p, 0.5));
+  const auto s = p.sample();
+  EXPECT_GE(s.x[sx::W1], -4e4 * 0.01) << "reversed by more than one step's deceleration";
+  EXPECT_LE(s.x[sx::W1], 0.0);
+  EXPECT_TRUE(s.motor_speed_saturated);
+  EXPECT_EQ(s.last_input_radps2[0], 0.0);
+  for (int i = 1; i < 4; ++i) EXPECT_EQ(s.x[sx::W1 + i], w0) << "motor " << i;
+}
+
 TEST(PlantCore, TrajectoryModeTracksAReference) {
   Config c = default_config();
   c.cosim.plant.initial_mode = "trajectory";  // holds until the reference arrives
