@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (resolve_from > 0.0) keep_memory_between_solves();  // a second solve follows (docs/performance.md)
     const Vehicle vehicle = Vehicle::from(cfg.params);
     const TrajectoryOptimizer opt(vehicle, cfg.optimizer);
     Solution warm_sol;

@@ -31,6 +31,7 @@ std::string describe(const ServiceRequest& r) {
 }
 
 int run(edds::ServiceContext& ctx) {
+  trajopt::keep_memory_between_solves();
   const TrajectoryService service(ctx.config);  // ConfigError -> exit code 3
   // Keep-last g_reply_depth replies per vehicle, and no wait for acknowledgements: a reply is lost
   // to a reader only if g_reply_depth newer replies of its vehicle were written before that reader

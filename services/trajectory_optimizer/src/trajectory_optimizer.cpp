@@ -3,6 +3,7 @@
 #include <IpIpoptApplication.hpp>
 #include <IpRegOptions.hpp>
 #include <IpSolveStatistics.hpp>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -451,6 +452,13 @@ double arrival_time_s(const Solution& s, const Eigen::Vector3d& destination, dou
     }
   }
   return std::numeric_limits<double>::quiet_NaN();
+}
+
+void keep_memory_between_solves() {
+  // Both, or neither helps: a trim threshold alone switches glibc's dynamic mmap threshold off,
+  // and every Ipopt vector above 128 KiB is then mapped and unmapped (slower than the default).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }
 
 }  // namespace ecoflight::trajopt

@@ -145,4 +145,10 @@ IndependentCheck check_by_integration(const Solution& s, const QuadrotorModel& m
 /// nodes), or NaN if never.
 double arrival_time_s(const Solution& s, const Eigen::Vector3d& destination, double radius_m = 0.5);
 
+/// Process-wide: keeps the memory of one solve for the next instead of returning it to the
+/// kernel and faulting it in again (glibc: no mmap below 32 MiB, no trim below 256 MiB). For a
+/// process that solves repeatedly (the service, --resolve-from); measured in docs/performance.md:
+/// a warm re-solve at N = 500 17-20 % faster, peak RSS +1.5 MB. Call once, before the first solve.
+void keep_memory_between_solves();
+
 }  // namespace ecoflight::trajopt
