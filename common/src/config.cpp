@@ -171,6 +171,13 @@ void check_derived(const Config& c) {
   check_rate("plant.controller_rate_hz", c.cosim.plant.controller_rate_hz, sim.step_ns);
   check_rate("cruise_regulator.rate_hz", c.cosim.cruise_regulator.rate_hz, sim.step_ns);
   check_rate("mission.rate_hz", c.mission.rate_hz, sim.step_ns);
+  if (sim.recorder_wait_period_steps > 1 && !sim.plant_state_reliable)
+    throw ConfigError("sim.recorder_wait_period_steps",
+                      "value " + std::to_string(sim.recorder_wait_period_steps) +
+                          " needs sim.plant_state_reliable: true (the recorder must read reliably the steps the plant does not wait for)");
+  if (sim.recorder_wait_period_steps > 16)
+    throw ConfigError("sim.recorder_wait_period_steps", "value " + std::to_string(sim.recorder_wait_period_steps) +
+                                                            " exceeds 16, the plant and energy state writers' history: the recorder could lose steps");
   const double lead_sim_s = c.mission.realtime_plan_lead_s * sim.speed_factor;
   if (lead_sim_s > kMaxSeconds)
     throw ConfigError("mission.realtime_plan_lead_s", "value x sim.speed_factor = " + format_double(lead_sim_s) +

@@ -101,8 +101,11 @@ int run(edds::ServiceContext& ctx) {
   // (plant, regulator, recorder, mission) stay best effort, so what they get is unchanged, but the
   // lockstep ran 23-38 % faster with Fast DDS' reliable writer than with its best-effort one
   // (docs/performance.md, issue 11).
+  // Reliable: 256 states kept for a reliable reader that lags (the recorder waited for only every
+  // few steps), also while the plant's lockstep re-sends make this monitor repeat a state.
   auto writer = ctx.participant.writer<ecoflight::EnergyStatePubSubType>(
-      edds::topic::kEnergyState, ctx.config.cosim.sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry);
+      edds::topic::kEnergyState, ctx.config.cosim.sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry, 1,
+      ctx.config.cosim.sim.plant_state_reliable ? edds::kReliableStateDepth : 0);
   std::mutex mutex;
   const bool lockstep = ctx.config.cosim.sim.time_mode == "lockstep";
   const std::uint64_t self = ctx.participant.instance();

@@ -157,7 +157,8 @@ int run(edds::ServiceContext& ctx) {
   // sim.plant_state_reliable: every state reaches the monitor (reliable), so the plant need not
   // wait for it every step, only where its output is consumed (the regulator's ticks).
   auto state_writer = ctx.participant.writer<ecoflight::PlantStatePubSubType>(
-      edds::topic::kPlantState, sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry);
+      edds::topic::kPlantState, sim.plant_state_reliable ? edds::QosClass::Command : edds::QosClass::Telemetry, 1,
+      sim.plant_state_reliable ? edds::kReliableStateDepth : 0);
   ResumeKeeper resume;
   auto monitor_resume_writer = ctx.participant.writer<ecoflight::MonitorResumePubSubType>(edds::topic::kMonitorResume, edds::QosClass::Latched);
   auto regulator_resume_writer =
@@ -261,8 +262,8 @@ int run(edds::ServiceContext& ctx) {
         loop.add_participant(name, core.clock().steps_per(1.0 / cfg.cosim.cruise_regulator.rate_hz, "cruise_regulator.rate_hz"));
       else if (name == "mission")
         loop.add_participant(name, core.clock().steps_per(1.0 / cfg.mission.rate_hz, "mission.rate_hz"));
-      else if (name == "recorder")  // a complete recording: step k+1 only after the recorder wrote step k
-        loop.add_participant(name, 1);
+      else if (name == "recorder")  // a complete recording: step k+1 only after the recorder wrote step k (or every n steps)
+        loop.add_participant(name, static_cast<std::uint64_t>(sim.recorder_wait_period_steps));
       else
         throw ConfigError("sim.lockstep_wait_for",
                           "unknown participant '" + name + "' (known: energy_monitor, cruise_regulator, mission, recorder)");

@@ -240,7 +240,9 @@ int run(edds::ServiceContext& ctx) {
   // to fly by itself, exit 15) must not interleave its states into this run's file.
   std::optional<std::uint64_t> plant_instance;
   std::uint64_t twin_samples = 0;
-  P.reader_with_info<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, edds::QosClass::Telemetry,
+  // Waited for only every n steps, the recorder must read the steps between reliably.
+  const auto state_qos = ack && sim.recorder_wait_period_steps > 1 ? edds::QosClass::Command : edds::QosClass::Telemetry;
+  P.reader_with_info<ecoflight::PlantStatePubSubType>(edds::topic::kPlantState, state_qos,
                                                       [&](const ecoflight::PlantState& s, const eprosima::fastdds::dds::SampleInfo& info) {
     bool recorded = false;
     {
@@ -266,7 +268,7 @@ int run(edds::ServiceContext& ctx) {
     if (recorded) ctx.heartbeat.progress(s.step(), s.sim_time_ns());
     cv.notify_all();
   }, 1, false, kDepth);
-  P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry, [&](const ecoflight::EnergyState& e) {
+  P.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, state_qos, [&](const ecoflight::EnergyState& e) {
     {
       std::lock_guard lock(mutex);
       if (admit(energy_s, e.step())) {

@@ -17,7 +17,8 @@ target_compile_definitions(ecoflight_recorder_tests PRIVATE
 # One ctest per case, serialised with the other CPU-heavy multi-process runs by RESOURCE_LOCK cosim_cpu.
 set(RECORDER_CASES
   recorder_kill_restart:KillAndRestart recorder_stop_continue_realtime:StopContinueRealtime
-  recorder_lockstep_complete:LockstepComplete recorder_foreign_header:ForeignHeader)
+  recorder_lockstep_complete:LockstepComplete recorder_foreign_header:ForeignHeader
+  recorder_lockstep_every_tick:LockstepCompleteEveryTick)
 foreach(entry ${RECORDER_CASES})
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 name)

@@ -188,7 +188,7 @@ class Observer {
 constexpr int kRunning = ecoflight::SERVICE_RUNNING, kWaiting = ecoflight::SERVICE_WAITING, kFinished = ecoflight::SERVICE_FINISHED;
 constexpr int kError = ecoflight::SERVICE_ERROR, kStopped = ecoflight::SERVICE_STOPPED;
 
-constexpr const char* kCases[] = {"KillAndRestart", "StopContinueRealtime", "LockstepComplete", "ForeignHeader"};
+constexpr const char* kCases[] = {"KillAndRestart", "StopContinueRealtime", "LockstepComplete", "ForeignHeader", "LockstepCompleteEveryTick"};
 
 class Recorder : public ::testing::Test {
  protected:
@@ -211,6 +211,7 @@ class Recorder : public ::testing::Test {
   }
 
   void write_config(const std::string& text) { std::ofstream(dir_ / "config.yaml") << text; }
+  void expect_complete_lockstep_recording(const std::map<std::string, std::string>& sim_extra, std::uint64_t period);
   void observe() {
     dds::Settings s;
     s.domain_id = domain_;
@@ -382,11 +383,14 @@ TEST_F(Recorder, StopContinueRealtime) {
             << summary[0] << std::endl;
 }
 
-TEST_F(Recorder, LockstepComplete) {
-  // Lockstep with the recorder in sim.lockstep_wait_for (and no sim.startup_min_plant_readers):
-  // every step 0..3000 of plant and energy state exactly once, every command of the regulator's
-  // period, no gap, also across a SIGSTOP of the recorder (the plant waits for it meanwhile).
-  write_config(add_sim(config(30), "lockstep_wait_for", "\"energy_monitor,cruise_regulator,recorder\""));
+/// Lockstep with the recorder in sim.lockstep_wait_for (and no sim.startup_min_plant_readers):
+/// every step 0..3000 of plant and energy state exactly once, every command of the regulator's
+/// period, no gap, also across a SIGSTOP of the recorder (the plant waits for it meanwhile, at the
+/// latest `period` steps later).
+void Recorder::expect_complete_lockstep_recording(const std::map<std::string, std::string>& sim_extra, std::uint64_t period) {
+  std::string text = add_sim(config(30), "lockstep_wait_for", "\"energy_monitor,cruise_regulator,recorder\"");
+  for (const auto& [k, v] : sim_extra) text = add_sim(text, k, v);
+  write_config(text);
   observe();
   ASSERT_NO_FATAL_FAILURE(start_followers());
   start("plant", ECOFLIGHT_PLANT_BIN);
@@ -397,7 +401,7 @@ TEST_F(Recorder, LockstepComplete) {
   const auto waiting = obs_->wait_state("plant", {kWaiting}, 10, "waiting for recorder");
   const std::uint64_t held = obs_->plant_step().value_or(0);
   // The plant holds its step while the recorder is stopped (2 s, under sim.lockstep_timeout_s = 5 s).
-  const bool moved = obs_->wait_plant_step(held + 2, 2.0);
+  const bool moved = obs_->wait_plant_step(held + period + 1, 2.0);
   rec.signal(SIGCONT);
   ASSERT_TRUE(waiting) << "the plant did not say it waits for the recorder";
   EXPECT_FALSE(moved) << "the plant advanced from step " << held << " while the recorder was stopped";
@@ -418,7 +422,16 @@ TEST_F(Recorder, LockstepComplete) {
   const auto summary = lines_with(log, "summary:");
   ASSERT_EQ(summary.size(), 1u) << tail(log);
   EXPECT_NE(summary[0].find("no gaps"), std::string::npos) << summary[0];
-  std::cout << "lockstep: held at step " << held << " during SIGSTOP; " << summary[0] << std::endl;
+  std::cout << "lockstep (recorder waited for every " << period << " steps): held at step " << held << " during SIGSTOP; " << summary[0]
+            << std::endl;
+}
+
+TEST_F(Recorder, LockstepComplete) { expect_complete_lockstep_recording({}, 1); }
+
+// The recorder waited for only at the regulator's ticks (docs/performance.md): it reads plant and
+// energy states reliably, so it still records every step.
+TEST_F(Recorder, LockstepCompleteEveryTick) {
+  expect_complete_lockstep_recording({{"plant_state_reliable", "true"}, {"recorder_wait_period_steps", "5"}}, 5);
 }
 
 TEST_F(Recorder, ForeignHeader) {

@@ -139,6 +139,15 @@ TEST(Config, HugeDurationIsRejectedNamingTheKeyAndTheStepLimit) {
   EXPECT_EQ(key_of("sim: {duration_s: 1.00001e7}"), "sim.duration_s");
 }
 
+TEST(Config, ARecorderWaitedForEveryFewStepsNeedsReliableStatesWithinTheirHistory) {
+  EXPECT_EQ(key_of("sim: {recorder_wait_period_steps: 5}"), "sim.recorder_wait_period_steps");
+  EXPECT_NE(error_of("version: 1\nsim: {recorder_wait_period_steps: 5}\n").find("sim.plant_state_reliable"), std::string::npos);
+  EXPECT_EQ(key_of("sim: {recorder_wait_period_steps: 5, plant_state_reliable: true}"), "<no error>");
+  EXPECT_EQ(key_of("sim: {recorder_wait_period_steps: 17, plant_state_reliable: true}"), "sim.recorder_wait_period_steps");
+  EXPECT_EQ(key_of("sim: {recorder_wait_period_steps: 0}"), "sim.recorder_wait_period_steps");
+  EXPECT_EQ(key_of("sim: {recorder_wait_period_steps: 1}"), "<no error>");
+}
+
 TEST(Config, RatesWhosePeriodOverflowsAreRejected) {
   EXPECT_EQ(key_of("plant: {controller_rate_hz: 1e-12}"), "plant.controller_rate_hz");
   EXPECT_EQ(key_of("cruise_regulator: {rate_hz: 1e-12}"), "cruise_regulator.rate_hz");

@@ -22,6 +22,7 @@ struct SimConfig {
   int startup_min_plant_readers = 0;        // lockstep: step 0 also waits for this many PlantState readers
   std::string end_with = "";                // services whose end ends the run (both time modes), e.g. "mission"
   bool plant_state_reliable = false;        // PlantState reliable; lockstep waits for the monitor only at the regulator's ticks
+  int recorder_wait_period_steps = 1;       // lockstep: the plant waits for the recorder every this many steps (> 1: reliable recorder readers)
   double busy_timeout_s = 300.0;            // lockstep: a participant whose heartbeat says it is working may take this long
   double liveliness_timeout_s = 5.0;        // a participant's heartbeat older than this: not working (maybe dead)
   double lockstep_rejoin_timeout_s = 60.0;  // lockstep: a silent (killed) participant may be restarted within this long

@@ -64,6 +64,12 @@ struct Settings {
 /// naming it (the services exit with exit_code::kConfig).
 Settings resolve_settings(const DdsConfig& dds);
 
+/// History of the plant and energy state writers when they are reliable (sim.plant_state_reliable):
+/// a reliable reader that lags keeps every state as long as fewer than this many were written
+/// since, lockstep re-sends included (every 50 ms while the plant waits: about 12 s of a stalled
+/// reader). About 80 kB per writer.
+inline constexpr int kReliableStateDepth = 256;
+
 /// Topic names (without the prefix); docs/topics.md is the map.
 namespace topic {
 inline constexpr const char* kPlantState = "ecoflight/plant/state";
