@@ -177,7 +177,7 @@ void check_derived(const Config& c) {
                           " needs sim.plant_state_reliable: true (the recorder must read reliably the steps the plant does not wait for)");
   if (sim.recorder_wait_period_steps > 16)
     throw ConfigError("sim.recorder_wait_period_steps", "value " + std::to_string(sim.recorder_wait_period_steps) +
-                                                            " exceeds 16, the plant and energy state writers' history: the recorder could lose steps");
+                                                            " exceeds 16: between two waits the plant and energy state writers must keep every state for the recorder, re-sends included (256 states, dds::kReliableStateDepth)");
   const double lead_sim_s = c.mission.realtime_plan_lead_s * sim.speed_factor;
   if (lead_sim_s > kMaxSeconds)
     throw ConfigError("mission.realtime_plan_lead_s", "value x sim.speed_factor = " + format_double(lead_sim_s) +

@@ -30,8 +30,8 @@ void add_cosim(SchemaBuilder& b) {
             "are bit-identical");
   b.integer("sim.recorder_wait_period_steps", EF_FIELD(cosim.sim.recorder_wait_period_steps), 1, 1000, "steps",
             "Lockstep, `recorder` in sim.lockstep_wait_for: the plant waits for the recorder every this many steps (1: every step). "
-            "Above 1 the recorder reads plant and energy states reliably (needs sim.plant_state_reliable and at most 16 steps, the "
-            "writers' history) and a restarted recorder loses the steps in flight, marked in gaps.csv (docs/performance.md)");
+            "Above 1 (at most 16; needs sim.plant_state_reliable) the recorder reads plant and energy states reliably, and a "
+            "restarted recorder loses the steps in flight, marked in gaps.csv (docs/performance.md)");
   b.number("sim.busy_timeout_s", EF_FIELD(cosim.sim.busy_timeout_s), positive, "s",
            "Lockstep: a participant whose heartbeat says it is working on the step (the mission while a plan is computed) may take this long");
   b.number("sim.liveliness_timeout_s", EF_FIELD(cosim.sim.liveliness_timeout_s), positive, "s",

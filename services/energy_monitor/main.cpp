@@ -145,10 +145,12 @@ int run(edds::ServiceContext& ctx) {
       return std::make_pair(replayed, bridged);
     };
     auto bridged_text = [](std::uint64_t n) { return n ? fmt::format(" ({} after holes, bridged by the plant's integral)", n) : std::string(); };
+    // Lockstep: the plant re-sends the live state with a newer snapshot until the kept states reach it.
+    const bool behind = lockstep && !samples.empty() && samples.back().step() + 1 < in.step;
     if (!resume->snapshot_valid()) {
       // No monitor output yet (this monitor started after the plant): continue from the plant's
       // step-0 state, which it keeps until the first output, so no joule of the first steps is lost.
-      if (lockstep && !samples.empty() && samples.back().step() + 1 < in.step) return false;  // the plant re-sends a newer one
+      if (behind) return false;
       if (samples.empty() || samples.front().step() != 0) {
         spdlog::warn("step {}: no earlier energy monitor output and no step-0 state at the plant: starting from this state (energy 0 J from here)",
                      in.step);
@@ -162,7 +164,7 @@ int run(edds::ServiceContext& ctx) {
     }
     const auto snap = from_msg(resume->snapshot());
     const auto first = std::find_if(samples.begin(), samples.end(), [&](const auto& x) { return x.step() == snap.out.step; });
-    if (first == samples.end() || snap.out.step >= in.step || (lockstep && samples.back().step() + 1 < in.step)) {
+    if (first == samples.end() || snap.out.step >= in.step || behind) {
       if (!waiting_said)
         spdlog::info("step {}: the plant's snapshot (step {}, states {}..{}) does not reach this step; waiting for a newer one", in.step,
                      snap.out.step, samples.empty() ? 0 : samples.front().step(), samples.empty() ? 0 : samples.back().step());

@@ -114,8 +114,8 @@ void report_eigen_in_our_place(const char* name, const SpMat& a, int repeats) {
     rank = n, negative = 0;
     for (int k = 0; k < n; ++k) {
       const double dk = D[k];
-      if (!std::isfinite(dk) || std::abs(dk) <= 1e-13 * std::max(1.0, rowmax[static_cast<std::size_t>(k)]) ||
-          std::abs(dk) <= 1e-14 * size[static_cast<std::size_t>(k)]) {
+      if (!std::isfinite(dk) || std::abs(dk) <= ecoflight::trajopt::kkt::kTinyPivot * std::max(1.0, rowmax[static_cast<std::size_t>(k)]) ||
+          std::abs(dk) <= ecoflight::trajopt::kkt::kCancellation * size[static_cast<std::size_t>(k)]) {
         rank = k;
         break;
       }

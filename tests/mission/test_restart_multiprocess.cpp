@@ -26,6 +26,7 @@
 
 #include "child_process.hpp"
 #include "ecoflight/dds/participant.hpp"
+#include "recorder_files.hpp"
 #include "text.hpp"
 
 namespace ecoflight {
@@ -327,52 +328,23 @@ TEST(RestartRealTime, RecorderKilledInCruiseAppendsWholeLinesAndListsTheHole) {
   Outcome o;
   realtime_kill("recorder", 7, "resuming the recording", &o);
   ASSERT_TRUE(o.summary.count("outcome"));
-  // The gaps listed, per topic: [first, last] inclusive.
-  std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> listed;
-  std::map<std::string, std::string> reasons;
-  {
-    std::ifstream g(o.dir / "rec" / "gaps.csv");
-    std::string line;
-    std::getline(g, line);
-    while (std::getline(g, line)) {
-      std::vector<std::string> f;
-      std::istringstream in(line);
-      for (std::string x; std::getline(in, x, ',');) f.push_back(x);
-      ASSERT_EQ(f.size(), 5u) << "gaps.csv: " << line;
-      listed[f[0]].emplace_back(std::stoull(f[1]), std::stoull(f[2]));
-      reasons[f[0]] += f[4] + " ";
-      EXPECT_EQ(std::stoull(f[3]), std::stoull(f[2]) - std::stoull(f[1]) + 1) << line;
-    }
-  }
+  // Whole lines, strictly increasing steps, and exactly the missing steps listed in gaps.csv (a
+  // `recorder_restart` gap among them): the recorder's own file checks (tests/support).
+  const auto gaps = test_support::read_gaps(o.dir / "rec" / "gaps.csv");
   for (const char* topic : {"plant_state", "energy_state"}) {
     const fs::path file = o.dir / "rec" / (std::string(topic) + ".csv");
-    // Whole lines: every row has the header's number of fields and ends with a newline.
-    const std::string text = read_file(file);
-    ASSERT_FALSE(text.empty()) << file;
-    EXPECT_EQ(text.back(), '\n') << file << " ends in a partial line";
-    const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
-    std::istringstream in(text);
-    std::string header, line;
-    std::getline(in, header);
-    std::size_t bad = 0;
-    while (std::getline(in, line)) bad += fields(line) != fields(header);
-    EXPECT_EQ(bad, 0u) << file << ": rows with another number of fields than the header";
-    // No duplicate; every hole is a listed gap, and the kill made at least one.
-    const auto steps = steps_of(file);
-    ASSERT_GE(steps.size(), 2u) << file;
-    std::size_t holes = 0, unlisted = 0;
-    for (std::size_t i = 1; i < steps.size(); ++i) {
-      ASSERT_GT(steps[i], steps[i - 1]) << file << ": step " << steps[i] << " after " << steps[i - 1];
-      if (steps[i] == steps[i - 1] + 1) continue;
-      ++holes;
-      const auto& l = listed[topic];
-      unlisted += std::find(l.begin(), l.end(), std::make_pair(steps[i - 1] + 1, steps[i] - 1)) == l.end();
-    }
-    EXPECT_GE(holes, 1u) << file << ": no hole although the recorder was down in real time";
-    EXPECT_EQ(unlisted, 0u) << file << ": holes not listed in gaps.csv";
-    EXPECT_NE(reasons[topic].find("recorder_restart"), std::string::npos) << topic << ": " << reasons[topic];
-    std::cout << "  " << topic << ": " << steps.size() << " rows, steps " << steps.front() << ".." << steps.back() << ", " << holes
-              << " holes, each listed in gaps.csv (" << reasons[topic] << ")" << std::endl;
+    const test_support::Csv c = test_support::read_csv(file);
+    ASSERT_NO_FATAL_FAILURE(test_support::check_whole_rows(file, c));
+    ASSERT_GE(c.steps.size(), 2u) << file;
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> listed;
+    std::string reasons;
+    for (const auto& g : gaps)
+      if (g.topic == topic && g.last <= c.steps.back()) listed.emplace_back(g.first, g.last), reasons += g.reason + " ";
+    const auto missing = test_support::holes(c.steps, c.steps.back());
+    EXPECT_EQ(listed, missing) << file << ": gaps.csv does not list exactly the missing steps";
+    EXPECT_NE(reasons.find("recorder_restart"), std::string::npos) << topic << ": " << reasons;
+    std::cout << "  " << topic << ": " << c.steps.size() << " rows, steps " << c.steps.front() << ".." << c.steps.back() << ", "
+              << missing.size() << " holes, each listed in gaps.csv (" << reasons << ")" << std::endl;
   }
 }
 

@@ -36,8 +36,6 @@ namespace {
 constexpr int kMagic = 0x4b4b5431;  // "KKT1"
 constexpr int kIkeepHeader = 6;
 constexpr int kIwHeader = 8;
-constexpr double kTinyPivot = 1e-13;    // |d_k| below this times the largest |entry| of row k: rank deficient
-constexpr double kCancellation = 1e-14;  // |d_k| below this times the terms it was computed from: rank deficient
 
 thread_local const OrderingHint* t_hint = nullptr;
 thread_local Stats t_stats;

@@ -65,6 +65,10 @@ class ScopedHint {
 void install_as_ma27();
 
 /// What the last analysis/factorisation on the calling thread did (tests and benchmarks).
+/// The two rank-deficiency rules of the factorisation (Ipopt then regularises and factors again):
+inline constexpr double kTinyPivot = 1e-13;    // |d_k| below this times the largest |entry| of row k
+inline constexpr double kCancellation = 1e-14;  // |d_k| below this times the terms it was computed from
+
 struct Stats {
   int n = 0;                // matrix order
   long nnz_l = 0;           // entries of L below the diagonal

@@ -38,7 +38,7 @@ std::string trim(const std::string& s) {
 }
 
 /// Parses "name=value;name=value" (empty entries ignored). Throws ConfigError on bad syntax.
-std::vector<OptionPair> parse_options(const std::string& text, const char* key = "optimizer.ipopt.options") {
+std::vector<OptionPair> parse_options(const std::string& text, const char* key) {
   std::vector<OptionPair> out;
   std::stringstream ss(text);
   std::string item;
@@ -167,13 +167,12 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_app(const OptimizerConfig& c, bool
       o->SetNumericValue(name, 1e-9);
     o->SetNumericValue("mu_init", warm_mu_init);
   }
-  for (const auto& [name, value] : parse_options(c.ipopt.options))
-    if (!set_option(*app, name, value))
-      throw ConfigError("optimizer.ipopt.options", "Ipopt rejected option '" + name + "=" + value + "'");
-  if (warm)
-    for (const auto& [name, value] : parse_options(c.ipopt.warm_options, "optimizer.ipopt.warm_options"))
-      if (!set_option(*app, name, value))
-        throw ConfigError("optimizer.ipopt.warm_options", "Ipopt rejected option '" + name + "=" + value + "'");
+  auto apply = [&](const std::string& text, const char* key) {
+    for (const auto& [name, value] : parse_options(text, key))
+      if (!set_option(*app, name, value)) throw ConfigError(key, "Ipopt rejected option '" + name + "=" + value + "'");
+  };
+  apply(c.ipopt.options, "optimizer.ipopt.options");
+  if (warm) apply(c.ipopt.warm_options, "optimizer.ipopt.warm_options");
   return app;
 }
 
