@@ -31,6 +31,12 @@ void add_mission(SchemaBuilder& b) {
   b.number("mission.tf_search_resolution_s", EF_FIELD(mission.tf_search_resolution_s), positive, "s", "Horizon search: stop at this bracket width");
   b.integer("mission.tf_search_nodes", EF_FIELD(mission.tf_search_nodes), 3, 20000, "-", "Horizon search: nodes of the feasibility probes");
   b.number("mission.tf_margin_s", EF_FIELD(mission.tf_margin_s), non_negative, "s", "Horizon search: added to the shortest feasible horizon");
+  b.integer("mission.tf_search_probe_max_iter", EF_FIELD(mission.tf_search_probe_max_iter), 0, 100000, "-",
+            "Horizon search: a probe's Ipopt iteration budget; reaching it counts as infeasible (0: optimizer.ipopt.max_iter)");
+  b.integer("mission.prediction_nodes", EF_FIELD(mission.prediction_nodes), 0, 20000, "-",
+            "Nodes of the pre-flight landing prediction (0: mission.plan_nodes); the landing plan warm-starts from it");
+  b.boolean("mission.warm_start_plans", EF_FIELD(mission.warm_start_plans),
+            "Full solves warm-start from the feasible probe at their horizon, and the landing from the pre-flight prediction (no probe); false: every solve cold");
   b.number("mission.plan_timeout_s", EF_FIELD(mission.plan_timeout_s), positive, "s", "Wall time to wait for one trajectory reply");
   b.integer("mission.plan_retries", EF_FIELD(mission.plan_retries), 0, 100, "-", "Re-sends of a trajectory request whose reply timed out");
   b.number("mission.plan_busy_backoff_s", EF_FIELD(mission.plan_busy_backoff_s), positive, "s",

@@ -182,6 +182,9 @@ mission:
   tf_search_resolution_s: 0.5  # [s] Horizon search: stop at this bracket width
   tf_search_nodes: 100  # [-] Horizon search: nodes of the feasibility probes
   tf_margin_s: 0  # [s] Horizon search: added to the shortest feasible horizon
+  tf_search_probe_max_iter: 60  # [-] Horizon search: a probe's Ipopt iteration budget; reaching it counts as infeasible (0: optimizer.ipopt.max_iter)
+  prediction_nodes: 100  # [-] Nodes of the pre-flight landing prediction (0: mission.plan_nodes); the landing plan warm-starts from it
+  warm_start_plans: true  # [-] Full solves warm-start from the feasible probe at their horizon, and the landing from the pre-flight prediction (no probe); false: every solve cold
   plan_timeout_s: 30  # [s] Wall time to wait for one trajectory reply
   plan_retries: 1  # [-] Re-sends of a trajectory request whose reply timed out
   plan_busy_backoff_s: 1  # [s] Wall time before re-sending a request the optimizer refused as busy (doubled each time, at most 30 s)

@@ -95,6 +95,9 @@ ecoflight::TrajectoryRequest to_msg(const PlanRequest& p, std::uint32_t vehicle)
   m.incentive_decay_rate_pm2(0.0);  // the service's configured k
   m.destination_m(p.destination_m);
   m.mass_override_kg(0.0);
+  m.warm_start_request_id(p.warm_start_request_id);
+  m.warm_start_offset_s(p.warm_start_offset_s);
+  m.max_iterations(p.max_iterations);
   return m;
 }
 

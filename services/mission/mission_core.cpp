@@ -280,12 +280,16 @@ PlanRequest MissionCore::landing_request(const Search& sr, double tf, long nodes
 
 void MissionCore::send(PlanRequest r, double wall_s, Output& out, int attempt) {
   r.request_id = ++next_id_;
+  if (r.probe && r.max_iterations == 0) r.max_iterations = static_cast<std::uint32_t>(cfg_.mission.tf_search_probe_max_iter);
   PlanRecord rec;
   rec.request = r;
   report_.plans.push_back(rec);
   outstanding_ = Outstanding{r, wall_s, attempt, report_.plans.size() - 1};
   out.events.push_back("request " + std::to_string(r.request_id) + ": " + to_string(r.purpose) + (r.probe ? " probe" : "") + ", tf " +
-                       num(r.tf_s) + " s, N " + std::to_string(r.nodes) + (attempt ? " (attempt " + std::to_string(attempt + 1) + ")" : ""));
+                       num(r.tf_s) + " s, N " + std::to_string(r.nodes) +
+                       (r.warm_start_request_id ? ", warm from " + std::to_string(r.warm_start_request_id) : std::string()) +
+                       (r.max_iterations ? ", at most " + std::to_string(r.max_iterations) + " iterations" : std::string()) +
+                       (attempt ? " (attempt " + std::to_string(attempt + 1) + ")" : ""));
   out.requests.push_back(r);
 }
 
@@ -371,7 +375,9 @@ MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
         touchdowns_at_landing_start_ = s.touchdown_count;
         if (lockstep_) enter(Phase::Landing, s, why, out);
         else out.events.push_back(why);
-        start_search(Purpose::Landing, s, start_ns, x0, wall_s, out);
+        // The pre-flight prediction planned this landing from the nominal start: the live start is
+        // near it, so the full solve starts from that solution, with no probe.
+        start_search(Purpose::Landing, s, start_ns, x0, wall_s, out, m.warm_start_plans ? prediction_request_id_ : 0);
         if (lockstep_) deferred_ = s.step, deferred_state_ = s;
       } else if (!lockstep_ && landing_requested_ && flown_ && desired_.mode == kTrajectory && s.step >= desired_.step) {
         enter(Phase::Landing, s, "landing plan " + std::to_string(flown_->request_id) + " starts", out);
@@ -488,7 +494,7 @@ PlanRequest MissionCore::prediction_request() {
   const double z_cap = std::max(tau * (vmax - vtd), 0.0);
   pr.land_mode_s = h <= z_cap ? tau * std::log((vtd + h / tau) / vtd) : tau * std::log(vmax / vtd) + (h - z_cap) / vmax;
   pr.land_mode_J = 4.0 * power_.power_W(vehicle_.d.hover_speed_radps, 0.0) * pr.land_mode_s;
-  return landing_request(sr, m.landing_tf_s, plan_nodes_of(cfg_));
+  return landing_request(sr, m.landing_tf_s, m.prediction_nodes > 0 ? m.prediction_nodes : plan_nodes_of(cfg_));
 }
 
 std::array<double, 16> MissionCore::admissible(std::array<double, 16> x, Output& out) const {
@@ -530,15 +536,22 @@ std::array<double, 16> MissionCore::admissible(std::array<double, 16> x, Output&
 }
 
 void MissionCore::start_search(Purpose p, const PlantView& s, std::int64_t start_ns, const std::array<double, 16>& x0, double wall_s,
-                               Output& out) {
+                               Output& out, std::uint64_t warm_first) {
   Search sr{};
   sr.purpose = p;
   sr.step = lockstep_ ? s.step : static_cast<std::uint64_t>(start_ns / step_ns_);
   sr.start_ns = start_ns;
   sr.x0 = admissible(x0, out);
   sr.tf_first = p == Purpose::Takeoff ? cfg_.mission.takeoff_tf_s : cfg_.mission.landing_tf_s;
-  sr.stage = Search::FirstProbe;
+  sr.stage = warm_first ? Search::FirstFinal : Search::FirstProbe;
   search_ = sr;
+  if (warm_first) {
+    PlanRequest q = p == Purpose::Takeoff ? takeoff_request(*search_, sr.tf_first, plan_nodes_of(cfg_))
+                                          : landing_request(*search_, sr.tf_first, plan_nodes_of(cfg_));
+    q.warm_start_request_id = warm_first;
+    send(q, wall_s, out);
+    return;
+  }
   // A coarse probe first: it tells an infeasible horizon (the paper's 22 s take-off) in a fraction
   // of the time the full solve takes to prove it.
   const long n = cfg_.mission.tf_search_nodes;
@@ -557,7 +570,10 @@ void MissionCore::search_next(double wall_s, Output& out) {
   };
   if (sr.hi - sr.lo <= m.tf_search_resolution_s) {
     sr.stage = Search::Final;
-    send(make(sr.hi + m.tf_margin_s, plan_nodes_of(cfg_), false), wall_s, out);
+    PlanRequest q = make(sr.hi + m.tf_margin_s, plan_nodes_of(cfg_), false);
+    // From the probe at this very horizon (on its coarser grid), instead of a cold coarse start.
+    if (m.warm_start_plans && m.tf_margin_s == 0.0) q.warm_start_request_id = sr.hi_probe_id;
+    send(q, wall_s, out);
   } else {
     sr.stage = Search::Bisect;
     sr.mid = 0.5 * (sr.lo + sr.hi);
@@ -575,9 +591,10 @@ void MissionCore::search_reply(const PlanReply& r, double wall_s, Output& out) {
     case Search::FirstProbe:
       if (ok) {
         sr.stage = Search::FirstFinal;
-        send(sr.purpose == Purpose::Takeoff ? takeoff_request(sr, sr.tf_first, plan_nodes_of(cfg_))
-                                            : landing_request(sr, sr.tf_first, plan_nodes_of(cfg_)),
-             wall_s, out);
+        PlanRequest q = sr.purpose == Purpose::Takeoff ? takeoff_request(sr, sr.tf_first, plan_nodes_of(cfg_))
+                                                       : landing_request(sr, sr.tf_first, plan_nodes_of(cfg_));
+        if (m.warm_start_plans) q.warm_start_request_id = r.request_id;
+        send(q, wall_s, out);
         return;
       }
       [[fallthrough]];
@@ -600,9 +617,11 @@ void MissionCore::search_reply(const PlanReply& r, double wall_s, Output& out) {
       if (!ok)
         return abort(sr.note + "; no feasible " + what + " up to tf = " + num(m.tf_search_max_s) + " s either (" + to_string(r.status) + ")", out);
       sr.lo = sr.tf_first, sr.hi = m.tf_search_max_s;
+      sr.hi_probe_id = r.request_id;
       return search_next(wall_s, out);
     case Search::Bisect:
       (ok ? sr.hi : sr.lo) = sr.mid;
+      if (ok) sr.hi_probe_id = r.request_id;
       return search_next(wall_s, out);
     case Search::Final:
       if (ok) {
@@ -616,6 +635,7 @@ void MissionCore::search_reply(const PlanReply& r, double wall_s, Output& out) {
                      out);
       sr.hi += m.tf_search_resolution_s;
       sr.lo = sr.hi - m.tf_search_resolution_s;
+      sr.hi_probe_id = 0;  // no probe there: cold
       out.events.push_back("final " + what + " solve " + to_string(r.status) + "; trying " + num(sr.hi + m.tf_margin_s) + " s");
       {
         PlanRequest q = sr.purpose == Purpose::Takeoff ? takeoff_request(sr, sr.hi + m.tf_margin_s, plan_nodes_of(cfg_))
@@ -630,6 +650,7 @@ void MissionCore::finish_prediction(const PlanReply* landing) {
   auto& pr = report_.prediction;
   pr.landing_known = landing && landing->status == PlanStatus::Ok;
   pr.landing_ocp_J = pr.landing_known ? landing->energy_J : 0.0;
+  prediction_request_id_ = pr.landing_known ? landing->request_id : 0;
   prediction_done_ = true;
 }
 

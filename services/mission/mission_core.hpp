@@ -82,6 +82,9 @@ struct PlanRequest {
   long nodes = 0;
   bool incentive = false;
   std::array<double, 3> destination_m{};
+  std::uint64_t warm_start_request_id = 0;  // 0: cold; else start from that reply's solution
+  double warm_start_offset_s = 0.0;
+  std::uint32_t max_iterations = 0;         // 0: the optimizer's
 };
 
 /// = IDL TrajectoryStatus for the first six; Timeout: no reply in mission.plan_timeout_s, or the
@@ -261,6 +264,7 @@ class MissionCore {
     // ProbeMax, Bisect: the horizon search on probes; Final: the full solve at the found horizon.
     enum Stage { FirstProbe, FirstFinal, ProbeMax, Bisect, Final } stage = FirstProbe;
     double lo = 0.0, hi = 0.0, mid = 0.0;
+    std::uint64_t hi_probe_id = 0;   // the feasible probe at hi (the final solve's warm start)
     int final_attempts = 0;
     std::string note;                // for the report
   };
@@ -289,7 +293,10 @@ class MissionCore {
   PlanRequest landing_request(const Search& sr, double tf, long nodes);
   PlanRequest prediction_request();
   std::array<double, 16> admissible(std::array<double, 16> x, Output& out) const;
-  void start_search(Purpose p, const PlantView& s, std::int64_t start_ns, const std::array<double, 16>& x0, double wall_s, Output& out);
+  /// `warm_first`: a kept solution to start the full solve at the first horizon from, with no
+  /// probe before it (0: probe first).
+  void start_search(Purpose p, const PlantView& s, std::int64_t start_ns, const std::array<double, 16>& x0, double wall_s, Output& out,
+                    std::uint64_t warm_first = 0);
   void search_next(double wall_s, Output& out);
   void search_reply(const PlanReply& r, double wall_s, Output& out);
   void plan_ready(const PlanReply& r, double wall_s, Output& out);
@@ -324,6 +331,7 @@ class MissionCore {
   std::string detail_ = "waiting for the first plant state";
   bool started_ = false;
   bool prediction_done_ = false;
+  std::uint64_t prediction_request_id_ = 0;  // the prediction's landing plan, when it succeeded
   std::optional<Search> search_;
   std::optional<Outstanding> outstanding_;
   std::optional<Pending> pending_;

@@ -71,6 +71,10 @@ ServiceRequest request_from(fuzz::Bytes& in) {
   r.incentive_decay_rate_pm2 = (in.u8() & 1) ? in.number(3.0) : 0.0;
   for (std::size_t i = 0; i < 3; ++i) r.destination_m[i] = in.number(base.destination_m[i]);
   r.mass_override_kg = (in.u8() & 1) ? in.number(2.0) : 0.0;
+  // Warm starts from small ids reach the kept solutions of earlier inputs (the service is shared).
+  r.warm_start_request_id = (in.u8() & 1) ? in.raw<std::uint64_t>() % 8 : 0;
+  r.warm_start_offset_s = (in.u8() & 1) ? in.number(1.0) : 0.0;
+  r.max_iterations = (in.u8() & 1) ? in.raw<std::uint32_t>() : 0;
   return r;
 }
 
@@ -80,6 +84,7 @@ bool acceptable(const ServiceRequest& r, const Config& base) {
   if (!(std::isfinite(r.tf_s) && r.tf_s > 0.0)) return false;
   if (r.nodes < TrajectoryService::kMinNodes || r.nodes > TrajectoryService::kMaxNodes) return false;
   if (!std::isfinite(r.incentive_decay_rate_pm2) || !std::isfinite(r.mass_override_kg)) return false;
+  if (!(std::isfinite(r.warm_start_offset_s) && r.warm_start_offset_s >= 0.0)) return false;
   if (r.landing_incentive)
     for (double d : r.destination_m)
       if (!std::isfinite(d)) return false;

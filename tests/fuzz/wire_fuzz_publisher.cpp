@@ -88,7 +88,7 @@ ecoflight::TrajectoryRequest malformed(std::uint64_t id, std::mt19937_64& rng, s
   const std::size_t defects = 1 + pick(3);
   kind.clear();
   for (std::size_t d = 0; d < defects; ++d) {
-    switch (pick(12)) {
+    switch (pick(13)) {
       case 0: m.x0()[pick(16)] = bad_numbers[pick(3)], kind += "x0-nonfinite "; break;
       case 1: {
         const auto k = pick(16);
@@ -104,6 +104,10 @@ ecoflight::TrajectoryRequest malformed(std::uint64_t id, std::mt19937_64& rng, s
       case 8: m.landing_incentive(true), m.destination_m()[pick(3)] = bad_numbers[pick(3)], kind += "destination "; break;
       case 9: m.incentive_decay_rate_pm2(bad_numbers[pick(3)]), kind += "incentive-k "; break;
       case 10: m.xf()[2] = -1e300, m.xf_free()[2] = false, kind += "xf-below-ground "; break;
+      case 11:
+        m.warm_start_offset_s(std::array<double, 4>{kNaN, kInf, -kInf, -1.0}[pick(4)]), m.warm_start_request_id(rng());
+        kind += "warm-offset ";
+        break;
       default: m.x0()[12 + pick(4)] = -std::abs(static_cast<double>(pick(5000))) - 1.0, kind += "x0-motor-speed "; break;
     }
   }

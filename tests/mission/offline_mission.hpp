@@ -34,6 +34,9 @@ inline trajopt::ServiceRequest to_service(const mission::PlanRequest& p, std::ui
   r.landing_incentive = p.incentive;
   r.incentive_decay_rate_pm2 = 0.0;
   r.destination_m = p.destination_m;
+  r.warm_start_request_id = p.warm_start_request_id;
+  r.warm_start_offset_s = p.warm_start_offset_s;
+  r.max_iterations = p.max_iterations;
   return r;
 }
 

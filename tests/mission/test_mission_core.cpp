@@ -99,15 +99,22 @@ TEST(MissionCore, PreflightPredictsThenPlansTheTakeoffAndAnswersStepZeroWithIt) 
   EXPECT_TRUE(d.requests[0].xf_free[sx::PSI]);
   EXPECT_NEAR(d.requests[0].x0[sx::X], 5870.21, 1e-9);      // eq. (32), at the EPM optimum speed
   EXPECT_NEAR(d.requests[0].x0[sx::VX], 11.93, 0.01);
+  EXPECT_EQ(d.requests[0].nodes, 100);  // mission.prediction_nodes
+  EXPECT_EQ(d.requests[0].warm_start_request_id, 0u);
   d.serve([](const PlanRequest&) { return true; });
-  // Take-off: a probe at the requested 22 s, then the full solve there.
+  // Take-off: a probe at the requested 22 s with its iteration budget, then the full solve there,
+  // warm-started from the probe.
   ASSERT_GE(d.requests.size(), 3u);
   EXPECT_EQ(d.requests[1].purpose, Purpose::Takeoff);
   EXPECT_TRUE(d.requests[1].probe);
   EXPECT_EQ(d.requests[1].nodes, 100);
   EXPECT_EQ(d.requests[1].tf_s, 22.0);
+  EXPECT_EQ(d.requests[1].max_iterations, 60u);  // mission.tf_search_probe_max_iter
+  EXPECT_EQ(d.requests[1].warm_start_request_id, 0u);
   EXPECT_FALSE(d.requests[2].probe);
   EXPECT_EQ(d.requests[2].nodes, 500);
+  EXPECT_EQ(d.requests[2].max_iterations, 0u);
+  EXPECT_EQ(d.requests[2].warm_start_request_id, d.requests[1].request_id);
   // eq. (31) along the route, from the live pad state
   EXPECT_EQ(d.requests[2].xf[sx::X], 200.0);
   EXPECT_EQ(d.requests[2].xf[sx::Z], 200.0);
@@ -151,8 +158,59 @@ TEST(MissionCore, AnInfeasibleTakeoffSearchesTheShortestFeasibleHorizon) {
   EXPECT_EQ(probes[0], 22.0);
   EXPECT_EQ(probes[1], 60.0);
   EXPECT_EQ(d.requests.back().nodes, 500);
+  // The final solve starts from the feasible probe at the horizon it flies.
+  const PlanRequest& final_solve = d.requests.back();
+  ASSERT_NE(final_solve.warm_start_request_id, 0u);
+  bool from_probe_at_tf = false;
+  for (const auto& r : d.requests)
+    if (r.request_id == final_solve.warm_start_request_id) from_probe_at_tf = r.probe && r.tf_s == final_solve.tf_s && r.tf_s >= boundary;
+  EXPECT_TRUE(from_probe_at_tf);
   EXPECT_NE(d.core.report().takeoff_policy_note.find("shortest feasible horizon"), std::string::npos);
   EXPECT_NE(d.core.report().takeoff_policy_note.find("INFEASIBLE"), std::string::npos);
+}
+
+/// Flies a driver from the pad to the landing start (cruise at x = 5870.5 m), serving every plan
+/// with `feasible`; returns the state at the landing start.
+PlantView fly_to_landing_start(Driver& d, const std::function<bool(const PlanRequest&)>& feasible) {
+  d.tick(pad_state(0));
+  d.serve(feasible);
+  const double tf = d.core.report().takeoff_plan->times_s.back();
+  PlantView e = pad_state((static_cast<std::uint64_t>(std::lround(tf * 100)) / 10 + 1) * 10);
+  e.on_ground = false, e.mode = kTrajectory, e.trajectory_request_id = d.answer->trajectory_request_id;
+  e.x[sx::X] = 200.0, e.x[sx::Z] = 200.0, e.x[sx::VX] = 11.0, e.airspeed_mps = 11.0;
+  d.tick(e);
+  PlantView c = e;
+  c.mode = kCruise, c.trajectory_request_id = 0;
+  c.step += 10, c.sim_time_ns += 100'000'000, c.x[sx::X] = 5870.5;
+  d.tick(c);
+  return c;
+}
+
+TEST(MissionCore, AWarmLandingThatFailsFallsBackToTheHorizonSearchAndWarmStartsCanBeSwitchedOff) {
+  {
+    Driver d(mission_config());
+    const std::size_t n0 = (fly_to_landing_start(d, [](const PlanRequest&) { return true; }), d.requests.size());
+    ASSERT_EQ(d.core.phase(), Phase::Landing);
+    ASSERT_NE(d.requests.back().warm_start_request_id, 0u);
+    // The warm full solve fails: the search goes on as after a failed first solve (the bracket's top).
+    d.reply(plan_for(d.requests.back(), PlanStatus::Infeasible));
+    ASSERT_EQ(d.requests.size(), n0 + 1);
+    EXPECT_TRUE(d.requests.back().probe);
+    EXPECT_EQ(d.requests.back().tf_s, 60.0);
+    d.serve([](const PlanRequest&) { return true; });
+    EXPECT_EQ(d.answer->mode, kTrajectory);
+    EXPECT_TRUE(d.core.report().landing_plan.has_value());
+  }
+  {
+    Config c = mission_config();
+    c.mission.warm_start_plans = false;
+    c.mission.prediction_nodes = 0;
+    Driver d(c);
+    fly_to_landing_start(d, [](const PlanRequest&) { return true; });
+    EXPECT_EQ(d.requests[0].nodes, 500);  // the plans' nodes
+    EXPECT_TRUE(d.requests.back().probe);  // the landing probes first again
+    for (const auto& r : d.requests) EXPECT_EQ(r.warm_start_request_id, 0u) << r.request_id;
+  }
 }
 
 TEST(MissionCore, InfeasibleWithTheAbortPolicyOrNoFeasibleHorizonAborts) {
@@ -369,13 +427,18 @@ TEST(MissionCore, EveryTransitionOfTheFlight) {
   EXPECT_EQ(d.core.phase(), Phase::Landing);
   EXPECT_FALSE(o.answer.has_value());  // deferred while the landing is planned
   ASSERT_GT(d.requests.size(), before);
-  const PlanRequest& probe = d.requests.back();
-  EXPECT_EQ(probe.purpose, Purpose::Landing);
-  EXPECT_EQ(probe.x0, c.x);  // the live state
-  EXPECT_EQ(probe.sim_time_ns, c.sim_time_ns);
-  EXPECT_TRUE(probe.incentive);
-  EXPECT_EQ(probe.destination_m[0], 6070.21);
-  EXPECT_EQ(probe.destination_m[2], 0.0);
+  // No probe: the full solve at once, warm-started from the pre-flight prediction's landing.
+  const PlanRequest& landing = d.requests.back();
+  EXPECT_EQ(landing.purpose, Purpose::Landing);
+  EXPECT_FALSE(landing.probe);
+  EXPECT_EQ(landing.nodes, 500);
+  EXPECT_EQ(landing.warm_start_request_id, d.requests[0].request_id);
+  EXPECT_EQ(d.requests[0].purpose, Purpose::Prediction);
+  EXPECT_EQ(landing.x0, c.x);  // the live state
+  EXPECT_EQ(landing.sim_time_ns, c.sim_time_ns);
+  EXPECT_TRUE(landing.incentive);
+  EXPECT_EQ(landing.destination_m[0], 6070.21);
+  EXPECT_EQ(landing.destination_m[2], 0.0);
   // A repeat of the deferred step (the plant re-sends) gets no answer.
   EXPECT_FALSE(d.tick(c).answer.has_value());
   d.serve([](const PlanRequest&) { return true; });
@@ -522,8 +585,8 @@ TEST(MissionCore, RealTimeALateLandingPlanHoldsAtANamedPointAndRePlansOnlyOnceSe
   s.mode = kCruise, s.step += 10, s.sim_time_ns += 100'000'000, s.x[sx::X] = 5870.21 - 11.9 * 20.0 + 1.0;
   d.tick(s);
   ASSERT_TRUE(d.core.waiting_for_plan());
-  d.serve([](const PlanRequest&) { return true; }, 1);  // the probe
-  ASSERT_TRUE(d.core.waiting_for_plan());
+  EXPECT_FALSE(d.requests.back().probe);  // the full solve at once, warm from the prediction
+  EXPECT_NE(d.requests.back().warm_start_request_id, 0u);
   // The full solve comes when the vehicle is past the plan's start: hold, at a named point.
   s.step += 2500, s.sim_time_ns += 25'000'000'000LL, s.x[sx::X] += 11.9 * 25.0;
   d.tick(s);

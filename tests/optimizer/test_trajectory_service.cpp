@@ -100,6 +100,8 @@ TEST(TrajectoryService, EveryBadRequestClassIsRejectedWithAReason) {
       {"x0 below ground", [](ServiceRequest& r) { r.x0[sx::Z] = -0.1; }, "x0: z = -0.1 m is below the ground"},
       {"xf below ground", [](ServiceRequest& r) { r.xf[sx::Z] = -2.0; }, "xf: z = -2 m is below the ground"},
       {"mass leaves no body", [](ServiceRequest& r) { r.mass_override_kg = 0.1; }, "leaves no positive body mass"},
+      {"negative warm offset", [](ServiceRequest& r) { r.warm_start_offset_s = -1.0; }, "warm_start_offset_s must be finite and >= 0"},
+      {"NaN warm offset", [](ServiceRequest& r) { r.warm_start_offset_s = kNaN; }, "warm_start_offset_s must be finite and >= 0"},
   };
   for (const auto& c : cases) {
     auto r = hop(42);
@@ -172,6 +174,71 @@ TEST(TrajectoryService, MassAndIncentiveOverridesReachTheProblem) {
   // Unset overrides keep the config.
   const Config d = svc.config_of(hop(1));
   EXPECT_EQ(d.params.drone.body.mass_kg, svc.config().params.drone.body.mass_kg);
+}
+
+TEST(TrajectoryService, AWarmStartFromAKeptSolutionConvergesToTheColdOptimumInFewerIterations) {
+  const TrajectoryService svc(quiet_config());
+  // The paper's landing: a probe on 100 nodes, then the full solve on 500 from it (the mission's
+  // grids: mission.tf_search_nodes, optimizer.nodes), against the cold solve (its coarse start
+  // on 125 nodes included).
+  auto landing = [](std::uint64_t id, std::int64_t nodes) {
+    const Problem p = paper_landing();
+    ServiceRequest r;
+    r.vehicle_id = 7;
+    r.request_id = id;
+    r.x0.assign(p.x0.data(), p.x0.data() + 16);
+    r.xf_free.assign(16, false);
+    r.xf.assign(16, 0.0);
+    for (int i = 0; i < 16; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      r.xf_free[k] = std::isnan(p.xf[i]);
+      r.xf[k] = r.xf_free[k] ? 0.0 : p.xf[i];
+    }
+    r.tf_s = p.tf_s;
+    r.nodes = nodes;
+    r.landing_incentive = true;
+    r.destination_m = {p.xf[sx::X], p.xf[sx::Y], p.xf[sx::Z]};  // eq. (17): the pad
+    return r;
+  };
+  const ServiceReply probe = svc.handle(landing(1, 100));
+  ASSERT_EQ(probe.status, ReplyStatus::Ok) << probe.reason;
+  EXPECT_TRUE(svc.holds_solution(7, 1));
+  EXPECT_FALSE(svc.holds_solution(8, 1));  // per vehicle
+  const ServiceReply cold = svc.handle(landing(2, 500));
+  ASSERT_EQ(cold.status, ReplyStatus::Ok) << cold.reason;
+  auto w = landing(3, 500);
+  w.warm_start_request_id = 1;
+  const ServiceReply warm = svc.handle(w);
+  ASSERT_EQ(warm.status, ReplyStatus::Ok) << warm.reason;
+  EXPECT_EQ(warm.reason, "Solve_Succeeded (warm start from request 1 at +0 s)");
+  EXPECT_LT(warm.iterations, cold.iterations);
+  EXPECT_NEAR(warm.energy_J, cold.energy_J, 1e-6 * cold.energy_J);  // the same optimum, to Ipopt's tolerance
+  // An id the service does not hold (never solved, another vehicle's, or lost with a restart) is a
+  // cold solve, and the reason says so: the request is answered, not refused.
+  auto unknown = landing(4, 500);
+  unknown.warm_start_request_id = 999;
+  const ServiceReply u = svc.handle(unknown);
+  ASSERT_EQ(u.status, ReplyStatus::Ok);
+  EXPECT_EQ(u.reason, "Solve_Succeeded (warm start from request 999 not held: solved cold)");
+  EXPECT_EQ(u.iterations, cold.iterations);
+  EXPECT_DOUBLE_EQ(u.energy_J, cold.energy_J);
+}
+
+TEST(TrajectoryService, AnIterationBudgetEndsTheSolveAndOnlySuccessfulSolutionsAreKept) {
+  const TrajectoryService svc(quiet_config());
+  auto r = hop(1, 30);
+  r.max_iterations = 3;
+  EXPECT_EQ(svc.config_of(r).optimizer.ipopt.max_iter, 3);
+  const ServiceReply capped = svc.handle(r);
+  EXPECT_EQ(capped.status, ReplyStatus::MaxIterations);
+  EXPECT_EQ(capped.iterations, 3u);
+  EXPECT_FALSE(svc.holds_solution(7, 1));
+  r.max_iterations = 1u << 31;  // above the config's: the config's stays
+  EXPECT_EQ(svc.config_of(r).optimizer.ipopt.max_iter, svc.config().optimizer.ipopt.max_iter);
+  // The newest kWarmStartsKept successful solutions are held; older ones are forgotten.
+  for (std::uint64_t id = 10; id < 10 + TrajectoryService::kWarmStartsKept + 1; ++id) ASSERT_EQ(svc.handle(hop(id, 10)).status, ReplyStatus::Ok);
+  EXPECT_FALSE(svc.holds_solution(7, 10));
+  for (std::uint64_t id = 11; id < 11 + TrajectoryService::kWarmStartsKept; ++id) EXPECT_TRUE(svc.holds_solution(7, id)) << id;
 }
 
 TEST(TrajectoryService, BadOptimizerConfigIsAConfigError) {

@@ -32,6 +32,9 @@ struct MissionConfig {
   double tf_search_resolution_s = 0.5;        // bracket width at which the search stops
   long tf_search_nodes = 100;                 // nodes of the feasibility probes
   double tf_margin_s = 0.0;                   // added to the shortest feasible tf
+  long tf_search_probe_max_iter = 60;         // a probe's iteration budget (0: optimizer.ipopt.max_iter)
+  bool warm_start_plans = true;               // full solves start from the probe (or prediction) before them
+  long prediction_nodes = 100;                // nodes of the pre-flight landing prediction (0: the plans')
   double plan_timeout_s = 30.0;               // wall time to wait for one reply
   long plan_retries = 1;                      // re-sends of a request that timed out
   double plan_busy_backoff_s = 1.0;           // first wait before re-sending a request refused as busy

@@ -100,7 +100,9 @@ int run_service(const std::string& service, const std::string& description, int 
     // Peak resident set of the whole process (issue 11: <= 64 MB per service), kernel's ru_maxrss in KiB.
     rusage ru{};
     ::getrusage(RUSAGE_SELF, &ru);
-    spdlog::info("stopped with exit code {}; peak RSS {:.1f} MB", code, static_cast<double>(ru.ru_maxrss) / 1024.0);
+    auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+    spdlog::info("stopped with exit code {}; peak RSS {:.1f} MB; CPU {:.2f} s user, {:.2f} s system", code,
+                 static_cast<double>(ru.ru_maxrss) / 1024.0, seconds(ru.ru_utime), seconds(ru.ru_stime));
     return code;
   } catch (const ConfigError& e) {
     spdlog::error("config: {}", e.what());

@@ -49,6 +49,9 @@ inline ServiceRequest from_msg(const ecoflight::TrajectoryRequest& m) {
   r.incentive_decay_rate_pm2 = m.incentive_decay_rate_pm2();
   r.destination_m = m.destination_m();
   r.mass_override_kg = m.mass_override_kg();
+  r.warm_start_request_id = m.warm_start_request_id();
+  r.warm_start_offset_s = m.warm_start_offset_s();
+  r.max_iterations = m.max_iterations();
   return r;
 }
 

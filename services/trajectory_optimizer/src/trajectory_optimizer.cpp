@@ -266,12 +266,6 @@ void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& 
 
 }  // namespace
 
-namespace {
-// Barrier parameter for the N-node solve started from the coarse solution: 1e-6 (the re-solve's)
-// left the take-off 57 iterations, 1e-4 34, 1e-2 42 (and the landing 184 instead of 32).
-constexpr double kCoarseStartMuInit = 1e-4;
-}  // namespace
-
 Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const {
   const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
   const int Nc = config_.coarse_nodes;

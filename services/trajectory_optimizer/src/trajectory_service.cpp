@@ -91,6 +91,8 @@ std::optional<std::string> TrajectoryService::validate(const ServiceRequest& r) 
   if (!std::isfinite(r.incentive_decay_rate_pm2))
     return "incentive_decay_rate_pm2 is not finite: " + num(r.incentive_decay_rate_pm2);
   if (!std::isfinite(r.mass_override_kg)) return "mass_override_kg is not finite: " + num(r.mass_override_kg);
+  if (!std::isfinite(r.warm_start_offset_s) || r.warm_start_offset_s < 0.0)
+    return "warm_start_offset_s must be finite and >= 0, got " + num(r.warm_start_offset_s);
   if (r.landing_incentive)
     for (int i = 0; i < 3; ++i)
       if (!std::isfinite(r.destination_m[static_cast<std::size_t>(i)]))
@@ -134,7 +136,28 @@ Config TrajectoryService::config_of(const ServiceRequest& r) const {
     d.body.mass_kg = r.mass_override_kg - d.battery.mass_kg - d.payload.mass_kg;
   }
   if (r.incentive_decay_rate_pm2 > 0.0) c.params.landing.incentive_decay_rate_pm2 = r.incentive_decay_rate_pm2;
+  if (r.max_iterations > 0)
+    c.optimizer.ipopt.max_iter = std::min(c.optimizer.ipopt.max_iter, static_cast<int>(std::min<std::uint32_t>(r.max_iterations, 1u << 30)));
   return c;
+}
+
+std::shared_ptr<const Solution> TrajectoryService::kept_solution(std::uint32_t vehicle_id, std::uint64_t request_id) const {
+  const std::lock_guard<std::mutex> lock(kept_mutex_);
+  for (const auto& [key, sol] : kept_)
+    if (key.first == vehicle_id && key.second == request_id) return sol;
+  return nullptr;
+}
+
+bool TrajectoryService::holds_solution(std::uint32_t vehicle_id, std::uint64_t request_id) const {
+  return kept_solution(vehicle_id, request_id) != nullptr;
+}
+
+void TrajectoryService::keep_solution(std::uint32_t vehicle_id, std::uint64_t request_id, Solution s) const {
+  auto sol = std::make_shared<const Solution>(std::move(s));
+  const std::lock_guard<std::mutex> lock(kept_mutex_);
+  std::erase_if(kept_, [&](const auto& e) { return e.first.first == vehicle_id && e.first.second == request_id; });
+  kept_.emplace_back(std::make_pair(vehicle_id, request_id), std::move(sol));
+  while (kept_.size() > kWarmStartsKept) kept_.pop_front();
 }
 
 Problem TrajectoryService::problem_of(const ServiceRequest& r) const {
@@ -165,15 +188,33 @@ ServiceReply TrajectoryService::handle(const ServiceRequest& r, const std::funct
     ProgressCallback cb;
     if (progress)
       cb = [&](const Progress& p) { progress(ServiceProgress{r.request_id, r.vehicle_id, p.iteration, p.objective, p.inf_pr, p.inf_du}); };
-    const Solution s = opt.solve(problem_of(r), WarmStart{}, cb);
+    const Problem problem = problem_of(r);
+    WarmStart warm{};
+    std::string start_note;
+    std::shared_ptr<const Solution> previous;
+    if (r.warm_start_request_id != 0) {
+      previous = kept_solution(r.vehicle_id, r.warm_start_request_id);
+      if (previous) {
+        warm.previous = previous.get();
+        warm.time_offset_s = r.warm_start_offset_s;
+        // The earlier point is not optimal here (another grid, another x0): restart the barrier at
+        // the coarse start's 1e-4. Measured on the mission's landing from its prediction (same grid,
+        // x0 0.6 m and a cruise's speed apart): 1e-6 0.352 s, 1e-5 0.46 s, 1e-4 0.307 s, 1e-3 0.40 s.
+        warm.mu_init = kCoarseStartMuInit;
+        start_note = " (warm start from request " + std::to_string(r.warm_start_request_id) + " at +" + num(r.warm_start_offset_s) + " s)";
+      } else {
+        start_note = " (warm start from request " + std::to_string(r.warm_start_request_id) + " not held: solved cold)";
+      }
+    }
+    Solution s = opt.solve(problem, warm, cb);
     out.status = status_of(s);
     out.energy_J = s.energy_J;
     out.iterations = static_cast<std::uint32_t>(std::max(s.iterations, 0));
     out.solve_time_s = s.solve_time_s;
-    out.reason = s.status_text;
+    out.reason = s.status_text + start_note;
     if (!s.success)
       out.reason = "Ipopt: " + s.status_text + " after " + std::to_string(s.iterations) + " iterations (max defect " + num(s.max_defect) +
-                   "; states are the last iterate)";
+                   "; states are the last iterate)" + start_note;
     out.node_times_s = s.t_s;
     out.states.reserve(s.x.size());
     out.controls.reserve(s.u.size());
@@ -187,6 +228,7 @@ ServiceReply TrajectoryService::handle(const ServiceRequest& r, const std::funct
       for (int i = 0; i < 4; ++i) a[static_cast<std::size_t>(i)] = u[i];
       out.controls.push_back(a);
     }
+    if (s.success && r.request_id != 0) keep_solution(r.vehicle_id, r.request_id, std::move(s));
   } catch (const std::invalid_argument& e) {
     out.status = ReplyStatus::InvalidRequest;
     out.reason = e.what();

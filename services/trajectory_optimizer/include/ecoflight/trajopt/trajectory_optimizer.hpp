@@ -76,6 +76,11 @@ struct Solution {
 
 /// Warm start: the previous solution, shifted so that its time `time_offset_s` is the new t = 0.
 /// Nodes beyond its end repeat its last node.
+/// Barrier parameter for a solve started from a solution on another grid (the coarse start, a
+/// probe): 1e-6 (the re-solve's) left the take-off 57 iterations, 1e-4 34, 1e-2 42 (and the
+/// landing 184 instead of 32).
+inline constexpr double kCoarseStartMuInit = 1e-4;
+
 struct WarmStart {
   const Solution* previous = nullptr;
   double time_offset_s = 0.0;

@@ -10,6 +10,7 @@
 #include <deque>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -42,6 +43,11 @@ struct ServiceRequest {
   double incentive_decay_rate_pm2 = 0.0;  // <= 0: the configured k
   std::array<double, 3> destination_m{};  // eq. (17) destination (used with the incentive)
   double mass_override_kg = 0.0;          // <= 0: the configured mass
+  /// 0: cold start. Else an earlier request (same vehicle) whose solution is kept: its time
+  /// `warm_start_offset_s` becomes t = 0 (a shifted re-solve, or a finer grid from a probe).
+  std::uint64_t warm_start_request_id = 0;
+  double warm_start_offset_s = 0.0;       // [s] >= 0
+  std::uint32_t max_iterations = 0;       // 0: optimizer.ipopt.max_iter; else min(it, this)
 };
 
 /// = IDL TrajectoryStatus (same order; new values go last). InvalidRequest is the request's fault,
@@ -99,9 +105,19 @@ class TrajectoryService {
 
   const Config& config() const { return config_; }
 
+  /// Successful solutions kept for warm starts (per service, the newest first out last).
+  static constexpr std::size_t kWarmStartsKept = 8;
+  /// Whether the solution of (vehicle, request id) is held for a warm start.
+  bool holds_solution(std::uint32_t vehicle_id, std::uint64_t request_id) const;
+
  private:
   static void validate_config(const Config& c);
+  std::shared_ptr<const Solution> kept_solution(std::uint32_t vehicle_id, std::uint64_t request_id) const;
+  void keep_solution(std::uint32_t vehicle_id, std::uint64_t request_id, Solution s) const;
+
   Config config_;
+  mutable std::mutex kept_mutex_;  // handle() may run on several threads
+  mutable std::deque<std::pair<std::pair<std::uint32_t, std::uint64_t>, std::shared_ptr<const Solution>>> kept_;
 };
 
 /// A FIFO of requests solved one at a time by one worker thread. Callbacks run on the worker.
