@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -20,7 +21,7 @@ std::string compose(const std::string& key, const std::string& message, const st
 }  // namespace
 
 ConfigError::ConfigError(std::string key, std::string message, std::string origin)
-    : std::runtime_error(compose(key, message, origin)), key_(std::move(key)), message_(std::move(message)) {}
+    : std::runtime_error(compose(key, message, origin)), key_(std::move(key)), message_(std::move(message)), origin_(std::move(origin)) {}
 
 namespace {
 
@@ -118,7 +119,22 @@ void read_node(Config& c, const YAML::Node& node, const std::string& path, std::
 
 Config default_config() { return Config{}; }
 
-Config load_config_string(const std::string& yaml_text, const std::string& origin) {
+namespace {
+
+constexpr int kMaxBaseDepth = 8;
+
+std::string slurp_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("", "cannot open config file '" + path + "'");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+/// Reads `yaml_text` on top of `c`. A top-level `base: FILE` (relative to `dir`, the directory of
+/// the file being read) is read first, so this file's keys override the base's.
+void read_layer(Config& c, const std::string& yaml_text, const std::string& origin, const std::filesystem::path& dir,
+                std::vector<std::string>& seen, int depth) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -126,10 +142,25 @@ Config load_config_string(const std::string& yaml_text, const std::string& origi
     throw ConfigError("", std::string("YAML syntax error: ") + e.what(), origin);
   }
   if (!root.IsMap()) throw ConfigError("", "the top level must be a mapping", origin);
-  Config c = default_config();
-  std::vector<std::string> seen;
   try {
+    reject_duplicate_keys(root, "");
+    const YAML::Node& const_root = root;  // const: looking up "base" must not add it
+    if (const YAML::Node b = const_root["base"]) {
+      if (!b.IsScalar() || b.Scalar().empty()) throw ConfigError("base", "expected the path of a config file");
+      if (depth >= kMaxBaseDepth) throw ConfigError("base", "more than " + std::to_string(kMaxBaseDepth) + " nested bases (a cycle?)");
+      const std::filesystem::path base = dir / b.Scalar();
+      read_layer(c, slurp_config(base.string()), base.string(), base.parent_path(), seen, depth + 1);
+      root.remove("base");
+    }
     read_node(c, root, "", seen);
+  } catch (const ConfigError& e) {
+    if (!e.origin().empty()) throw;
+    throw ConfigError(e.key(), e.message(), origin);
+  }
+}
+
+Config finish(Config c, const std::vector<std::string>& seen, const std::string& origin) {
+  try {
     for (const auto& f : all_fields()) {
       if (f.info.required && std::find(seen.begin(), seen.end(), f.info.key) == seen.end())
         throw ConfigError(f.info.key, "required key is missing");
@@ -141,12 +172,21 @@ Config load_config_string(const std::string& yaml_text, const std::string& origi
   return c;
 }
 
+}  // namespace
+
+Config load_config_string(const std::string& yaml_text, const std::string& origin) {
+  Config c = default_config();
+  std::vector<std::string> seen;
+  read_layer(c, yaml_text, origin, std::filesystem::current_path(), seen, 0);
+  return finish(c, seen, origin);
+}
+
 Config load_config_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError("", "cannot open config file '" + path + "'");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return load_config_string(buffer.str(), path);
+  const std::string text = slurp_config(path);
+  Config c = default_config();
+  std::vector<std::string> seen;
+  read_layer(c, text, path, std::filesystem::path(path).parent_path(), seen, 0);
+  return finish(c, seen, path);
 }
 
 namespace {

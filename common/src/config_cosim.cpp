@@ -108,6 +108,8 @@ void add_cosim(SchemaBuilder& b) {
   // energy monitor
   b.choice("energy_monitor.downwash", EF_FIELD(cosim.energy_monitor.downwash), {"root", "hover", "glauert"}, "Downwash method of the model EPM (eq. 2)");
   b.number("energy_monitor.epm_dv_mps", EF_FIELD(cosim.energy_monitor.epm_dv_mps), positive, "m/s", "Airspeed perturbation Delta V of the EPM gradient (eq. 8)");
+  b.number("energy_monitor.wind_filter_time_constant_s", EF_FIELD(cosim.energy_monitor.wind_filter_time_constant_s), positive, "s",
+           "Time constant of the first-order low-pass on the along-track wind estimate (ground speed - airspeed)");
   // cruise regulator
   b.number("cruise_regulator.kp", EF_FIELD(cosim.cruise_regulator.kp), non_negative, "(m/s)/(J/m/(m/s))", "Proportional gain k_p of eq. (9)");
   b.number("cruise_regulator.ki", EF_FIELD(cosim.cruise_regulator.ki), non_negative, "1/s (same base)", "Integral gain k_i of eq. (9)");
@@ -117,6 +119,8 @@ void add_cosim(SchemaBuilder& b) {
   b.number("cruise_regulator.max_airspeed_mps", EF_FIELD(cosim.cruise_regulator.max_airspeed_mps), positive, "m/s", "Upper airspeed command limit");
   b.number("cruise_regulator.rate_limit_mps2", EF_FIELD(cosim.cruise_regulator.rate_limit_mps2), positive, "m/s^2", "Maximum rate of change of the airspeed command");
   b.number("cruise_regulator.integral_limit", EF_FIELD(cosim.cruise_regulator.integral_limit), non_negative, "J/m/(m/s) s", "Anti-windup bound on |integral(grad EPM)|");
+  b.choice("cruise_regulator.objective", EF_FIELD(cosim.cruise_regulator.objective), {"epm", "epgm"},
+           "What the regulator minimises: epm (the paper's eq. 8, energy per metre of air) or epgm (energy per metre of ground in the estimated along-track wind)");
   b.number("cruise_regulator.rate_hz", EF_FIELD(cosim.cruise_regulator.rate_hz), Range{0.0, 10000.0, true, false}, "Hz", "Command rate in sim time (its period must be a multiple of sim.step_ns)");
 }
 

@@ -45,6 +45,10 @@ void add_mission(SchemaBuilder& b) {
            "Wall time to wait for a lost (or busy) optimizer to come back with a request outstanding; then the mission aborts (exit 30)");
   b.choice("mission.energy_verdict", EF_FIELD(mission.energy_verdict), {"warn", "abort"},
            "Pre-flight prediction above the usable energy: fly and flag it (warn, the paper's choice) or abort");
+  b.number("mission.touchdown_max_error_m", EF_FIELD(mission.touchdown_max_error_m), positive, "m",
+           "A touchdown farther than this from the pad ends the mission with exit 31 (landed outside the limits)");
+  b.number("mission.touchdown_max_vertical_speed_mps", EF_FIELD(mission.touchdown_max_vertical_speed_mps), positive, "m/s",
+           "A touchdown faster than this downwards ends the mission with exit 31 (landed outside the limits)");
   b.number("mission.post_landing_s", EF_FIELD(mission.post_landing_s), non_negative, "s", "Sim time on the pad after touchdown before the mission ends");
   b.number("mission.max_duration_s", EF_FIELD(mission.max_duration_s), positive, "s",
            "Sim time after which the mission aborts (a watchdog: a flight that no longer progresses)");

@@ -144,33 +144,52 @@ CruisePoint cruise_point(const Vehicle& v, double airspeed_mps, Downwash method,
   return p;
 }
 
-EpmOptimum epm_minimum(const Vehicle& v, Downwash method, double lo_mps, double hi_mps) {
-  if (!(lo_mps > 0.0) || !(hi_mps > lo_mps)) throw std::invalid_argument("epm_minimum: need 0 < lo < hi");
-  // Coarse scan to bracket the global minimum on the interval, then golden-section search.
+namespace {
+// Global minimum of f on [lo, hi]: a coarse scan brackets it, golden-section search refines it.
+template <class F>
+EpmOptimum minimize_on(double lo_mps, double hi_mps, const F& f) {
   constexpr int kGrid = 200;
   const double h = (hi_mps - lo_mps) / kGrid;
   int best = 0;
   double best_e = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= kGrid; ++i) {
-    const double e = epm_Jpm(v, lo_mps + i * h, method);
+    const double e = f(lo_mps + i * h);
     if (e < best_e) best_e = e, best = i;
   }
   double a = lo_mps + std::max(0, best - 1) * h;
   double b = lo_mps + std::min(kGrid, best + 1) * h;
   const double inv_phi = (std::sqrt(5.0) - 1.0) / 2.0;
   double x1 = b - inv_phi * (b - a), x2 = a + inv_phi * (b - a);
-  double f1 = epm_Jpm(v, x1, method), f2 = epm_Jpm(v, x2, method);
+  double f1 = f(x1), f2 = f(x2);
   while (b - a > 1e-9 * std::max(1.0, a)) {
     if (f1 < f2) {
       b = x2, x2 = x1, f2 = f1;
-      x1 = b - inv_phi * (b - a), f1 = epm_Jpm(v, x1, method);
+      x1 = b - inv_phi * (b - a), f1 = f(x1);
     } else {
       a = x1, x1 = x2, f1 = f2;
-      x2 = a + inv_phi * (b - a), f2 = epm_Jpm(v, x2, method);
+      x2 = a + inv_phi * (b - a), f2 = f(x2);
     }
   }
   const double x = 0.5 * (a + b);
-  return EpmOptimum{x, epm_Jpm(v, x, method)};
+  return EpmOptimum{x, f(x)};
+}
+}  // namespace
+
+EpmOptimum epm_minimum(const Vehicle& v, Downwash method, double lo_mps, double hi_mps) {
+  if (!(lo_mps > 0.0) || !(hi_mps > lo_mps)) throw std::invalid_argument("epm_minimum: need 0 < lo < hi");
+  return minimize_on(lo_mps, hi_mps, [&](double va) { return epm_Jpm(v, va, method); });
+}
+
+double epgm_Jpm(const Vehicle& v, double airspeed_mps, double tailwind_mps, Downwash method) {
+  const double ground_mps = airspeed_mps + tailwind_mps;
+  if (!(ground_mps > 0.0)) return std::numeric_limits<double>::infinity();
+  return epm_Jpm(v, airspeed_mps, method) * airspeed_mps / ground_mps;
+}
+
+EpmOptimum epgm_minimum(const Vehicle& v, Downwash method, double tailwind_mps, double lo_mps, double hi_mps) {
+  if (!(lo_mps > 0.0) || !(hi_mps > lo_mps)) throw std::invalid_argument("epgm_minimum: need 0 < lo < hi");
+  if (!std::isfinite(tailwind_mps)) throw std::invalid_argument("epgm_minimum: the wind must be finite");
+  return minimize_on(lo_mps, hi_mps, [&](double va) { return epgm_Jpm(v, va, tailwind_mps, method); });
 }
 
 }  // namespace ecoflight

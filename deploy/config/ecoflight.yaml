@@ -117,6 +117,7 @@ plant:
 energy_monitor:
   downwash: root  # [-] Downwash method of the model EPM (eq. 2)
   epm_dv_mps: 0.01  # [m/s] Airspeed perturbation Delta V of the EPM gradient (eq. 8)
+  wind_filter_time_constant_s: 2  # [s] Time constant of the first-order low-pass on the along-track wind estimate (ground speed - airspeed)
 cruise_regulator:
   kp: 2  # [(m/s)/(J/m/(m/s))] Proportional gain k_p of eq. (9)
   ki: 0.02  # [1/s (same base)] Integral gain k_i of eq. (9)
@@ -126,6 +127,7 @@ cruise_regulator:
   max_airspeed_mps: 25  # [m/s] Upper airspeed command limit
   rate_limit_mps2: 2  # [m/s^2] Maximum rate of change of the airspeed command
   integral_limit: 5  # [J/m/(m/s) s] Anti-windup bound on |integral(grad EPM)|
+  objective: epm  # [-] What the regulator minimises: epm (the paper's eq. 8, energy per metre of air) or epgm (energy per metre of ground in the estimated along-track wind)
   rate_hz: 20  # [Hz] Command rate in sim time (its period must be a multiple of sim.step_ns)
 optimizer:
   nodes: 500  # [-] Collocation nodes N (paper: 500)
@@ -190,6 +192,8 @@ mission:
   plan_busy_backoff_s: 1  # [s] Wall time before re-sending a request the optimizer refused as busy (doubled each time, at most 30 s)
   optimizer_wait_s: 60  # [s] Wall time to wait for a lost (or busy) optimizer to come back with a request outstanding; then the mission aborts (exit 30)
   energy_verdict: warn  # [-] Pre-flight prediction above the usable energy: fly and flag it (warn, the paper's choice) or abort
+  touchdown_max_error_m: 0.5  # [m] A touchdown farther than this from the pad ends the mission with exit 31 (landed outside the limits)
+  touchdown_max_vertical_speed_mps: 0.5  # [m/s] A touchdown faster than this downwards ends the mission with exit 31 (landed outside the limits)
   post_landing_s: 1  # [s] Sim time on the pad after touchdown before the mission ends
   max_duration_s: 1800  # [s] Sim time after which the mission aborts (a watchdog: a flight that no longer progresses)
   startup_timeout_s: 120  # [s] Wall time to wait for the plant's first state; then the mission aborts (exit 30)

@@ -21,6 +21,14 @@ int main(int argc, char** argv) {
   app.add_option("--step", step, "Airspeed step [m/s]")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--config", config_path, "YAML config file (defaults: the paper's Tables 1-3)");
   app.add_flag("--quiet", quiet, "Do not report the optima on stderr");
+  bool wind = false;
+  double wind_from = -9.0, wind_to = 6.0, wind_step = 0.5;
+  app.add_flag("--wind", wind,
+               "Instead: the energy-per-ground-metre (EPGM) optimum against the along-track wind (tailwind > 0; issue 12), "
+               "with energy_monitor.downwash, against flying the calm-air EPM optimum");
+  app.add_option("--wind-from", wind_from, "First wind [m/s] (--wind)")->capture_default_str();
+  app.add_option("--wind-to", wind_to, "Last wind [m/s] (--wind)")->capture_default_str();
+  app.add_option("--wind-step", wind_step, "Wind step [m/s] (--wind)")->capture_default_str()->check(CLI::PositiveNumber);
   app.set_version_flag("--version", std::string("ecoflight-epm ") + ECOFLIGHT_VERSION);
   try {
     app.parse(argc, argv);
@@ -40,6 +48,25 @@ int main(int argc, char** argv) {
     return exit_code::kConfig;
   }
   const Vehicle v = Vehicle::from(config.params);
+
+  if (wind) {
+    if (wind_to < wind_from) {
+      std::cerr << "ecoflight-epm: --wind-to (" << wind_to << ") is below --wind-from (" << wind_from << ")\n";
+      return exit_code::kUsage;
+    }
+    const Downwash m = downwash_from_string(config.cosim.energy_monitor.downwash);
+    const EpmOptimum calm = epm_minimum(v, m);
+    std::printf("tailwind_mps,epgm_optimum_airspeed_mps,epgm_optimum_Jpm,epm_optimum_airspeed_mps,epgm_at_epm_optimum_Jpm,saving_fraction\n");
+    const long n = static_cast<long>(std::floor((wind_to - wind_from) / wind_step + 1e-9)) + 1;
+    for (long i = 0; i < n; ++i) {
+      const double w = wind_from + static_cast<double>(i) * wind_step;
+      const EpmOptimum o = epgm_minimum(v, m, w);
+      const double at_calm = epgm_Jpm(v, calm.airspeed_mps, w, m);
+      std::printf("%.6g,%.10g,%.10g,%.10g,%.10g,%.10g\n", w, o.airspeed_mps, o.epm_Jpm, calm.airspeed_mps, at_calm,
+                  std::isfinite(at_calm) ? 1.0 - o.epm_Jpm / at_calm : 1.0);
+    }
+    return exit_code::kOk;
+  }
 
   std::printf("airspeed_mps,epm_root_Jpm,epm_hover_Jpm,epm_glauert_Jpm,range_root_m,thrust_N,alpha_rad,w_root_mps\n");
   const long count = static_cast<long>(std::floor((to - from) / step + 1e-9)) + 1;

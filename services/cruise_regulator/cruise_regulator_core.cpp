@@ -14,6 +14,7 @@ CruiseRegulatorCore::CruiseRegulatorCore(const CruiseRegulatorConfig& cfg, std::
       step_ns_(step_ns),
       every_(SimClock(step_ns).steps_per(1.0 / cfg.rate_hz, "cruise_regulator.rate_hz")),
       trigger_ns_(s_to_ns(cfg.trigger_time_s)),
+      epgm_(cfg.objective == "epgm"),
       late_ticks_(late_ticks) {
   if (!(cfg.min_airspeed_mps < cfg.max_airspeed_mps))
     throw std::invalid_argument("cruise_regulator: min_airspeed_mps must be below max_airspeed_mps");
@@ -34,7 +35,8 @@ std::optional<CruiseRegulatorCore::Result> CruiseRegulatorCore::update(const Reg
   if (have_ && in.step == last_.step) return Result{last_, false};
   if (have_ && in.step < last_.step) return std::nullopt;
   const bool active = in.cruise && in.sim_time_ns >= trigger_ns_;
-  const bool finite = std::isfinite(in.airspeed_mps) && std::isfinite(in.epm_gradient_Jpm_per_mps);
+  const double gradient = epgm_ ? in.epgm_gradient_Jpm_per_mps : in.epm_gradient_Jpm_per_mps;
+  const bool finite = std::isfinite(in.airspeed_mps) && std::isfinite(gradient);
   if (active && !finite) return std::nullopt;
 
   RegulatorOutput o;
@@ -54,7 +56,7 @@ std::optional<CruiseRegulatorCore::Result> CruiseRegulatorCore::update(const Reg
     integral_ = 0.0;
     was_active_ = false;
   } else {
-    const double g = in.epm_gradient_Jpm_per_mps;
+    const double g = gradient;
     const double dt = was_active_ ? static_cast<double>(in.sim_time_ns - prev_time_ns_) * 1e-9 : 0.0;
     const double derivative = (was_active_ && dt > 0.0) ? (g - prev_gradient_) / dt : 0.0;
     const double integral_before = integral_;

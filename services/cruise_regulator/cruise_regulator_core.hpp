@@ -28,6 +28,7 @@ struct RegulatorInput {
   double airspeed_mps = 0.0;
   double epm_gradient_Jpm_per_mps = 0.0;
   bool cruise = false;  // the plant is in cruise mode
+  double epgm_gradient_Jpm_per_mps = 0.0;  // the monitor's, for objective "epgm" (issue 12)
 };
 
 struct RegulatorOutput {
@@ -82,6 +83,7 @@ class CruiseRegulatorCore {
   std::int64_t step_ns_;
   std::uint64_t every_;
   std::int64_t trigger_ns_;
+  bool epgm_;  // objective: energy per ground metre instead of eq. (8)'s per air metre
   bool late_ticks_;
   std::uint64_t late_answered_ = 0;
   bool have_ = false;

@@ -74,7 +74,7 @@ int run(edds::ServiceContext& ctx) {
   ctx.participant.reader<ecoflight::EnergyStatePubSubType>(edds::topic::kEnergyState, edds::QosClass::Telemetry,
                                                            [&](const ecoflight::EnergyState& e) {
     RegulatorInput in{e.step(), e.sim_time_ns(), e.airspeed_mps(), e.epm_gradient_Jpm_per_mps(),
-                      e.mode() == ecoflight::FLIGHT_MODE_CRUISE};
+                      e.mode() == ecoflight::FLIGHT_MODE_CRUISE, e.epgm_gradient_Jpm_per_mps()};
     std::lock_guard lock(mutex);
     if (!core.started() && in.step > 0 && (!core.due(in.step) || !resume_before(in.step))) return;
     resume.reset();

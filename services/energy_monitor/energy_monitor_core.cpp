@@ -22,11 +22,19 @@ double motor_total(const MotorPowerModel& pm, const std::array<double, 16>& x, c
 }  // namespace
 
 EnergyMonitorCore::EnergyMonitorCore(const Vehicle& vehicle, const EnergyMonitorConfig& cfg)
-    : vehicle_(vehicle), power_(MotorPowerModel::from(vehicle)), method_(downwash_from_string(cfg.downwash)), dv_(cfg.epm_dv_mps) {}
+    : vehicle_(vehicle), power_(MotorPowerModel::from(vehicle)), method_(downwash_from_string(cfg.downwash)), dv_(cfg.epm_dv_mps),
+      wind_tau_s_(cfg.wind_filter_time_constant_s) {}
 
 EnergyMonitorCore::Epm EnergyMonitorCore::epm_at(double v) const {
   const double e0 = epm_Jpm(vehicle_, v, method_);
   const double e1 = epm_Jpm(vehicle_, v + dv_, method_);
+  return {e0, e1, (e1 - e0) / dv_};
+}
+
+EnergyMonitorCore::Epm EnergyMonitorCore::epgm_at(double v, double w) const {
+  const double w_used = std::max(w, kMinProgress_mps - v);
+  const double e0 = epgm_Jpm(vehicle_, v, w_used, method_);
+  const double e1 = epgm_Jpm(vehicle_, v + dv_, w_used, method_);
   return {e0, e1, (e1 - e0) / dv_};
 }
 
@@ -100,6 +108,20 @@ std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::advance(const Monito
   o.epm_model_Jpm = e.epm;
   o.epm_model_perturbed_Jpm = e.perturbed;
   o.epm_gradient_Jpm_per_mps = e.gradient;
+  // Wind along the track: what the ground speed (GNSS) gains over the airspeed (pitot), filtered.
+  // It assumes the air velocity lies along the track (no crosswind, no climb): a crosswind c reads
+  // as a headwind of V_a - sqrt(V_a^2 - c^2).
+  o.wind_along_track_raw_mps = in.ground_speed_mps - in.airspeed_mps;
+  if (!have_) {
+    o.wind_along_track_mps = o.wind_along_track_raw_mps;
+  } else {
+    const double dt = static_cast<double>(in.sim_time_ns - prev_.sim_time_ns) * 1e-9;
+    const double a = dt / (wind_tau_s_ + dt);
+    o.wind_along_track_mps = last_.wind_along_track_mps + a * (o.wind_along_track_raw_mps - last_.wind_along_track_mps);
+  }
+  const Epm g = epgm_at(in.airspeed_mps, o.wind_along_track_mps);
+  o.epgm_model_Jpm = g.epm;
+  o.epgm_gradient_Jpm_per_mps = g.gradient;
   o.measured_epm_eq28_Jpm = in.ground_speed_mps > 0.1 ? o.total_power_eq28_W / in.ground_speed_mps : 0.0;
   o.cruise_energy_per_ground_m_eq28_Jpm = cruise_distance_m_ > 1e-6 ? cruise_energy_J_ / cruise_distance_m_ : 0.0;
   prev_ = in;

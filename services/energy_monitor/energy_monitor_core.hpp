@@ -58,6 +58,11 @@ struct EnergyOutput {
   double measured_epm_eq28_Jpm = 0.0;  // 0 while the ground speed is below 0.1 m/s
   double cruise_energy_per_ground_m_eq28_Jpm = 0.0;
   double ground_distance_m = 0.0;
+  // Issue 12: the along-track wind (tailwind > 0) and energy per ground metre.
+  double wind_along_track_raw_mps = 0.0;   // ground speed - airspeed of this sample
+  double wind_along_track_mps = 0.0;       // low-pass filtered (time constant wind_filter_time_constant_s)
+  double epgm_model_Jpm = 0.0;             // EPM(V) V / (V + w) at the filtered wind
+  double epgm_gradient_Jpm_per_mps = 0.0;  // forward difference with epm_dv_mps
 };
 
 class EnergyMonitorCore {
@@ -98,6 +103,11 @@ class EnergyMonitorCore {
     double epm, perturbed, gradient;
   };
   Epm epm_at(double airspeed_mps) const;
+  /// The same for EPGM in an along-track wind: {EPGM(V), EPGM(V + dV), gradient}. Where the ground
+  /// speed V + w would be below kMinProgress_mps the wind is taken as kMinProgress_mps - V (the
+  /// model stays finite and its gradient pushes the airspeed up).
+  static constexpr double kMinProgress_mps = 0.5;
+  Epm epgm_at(double airspeed_mps, double tailwind_mps) const;
   const EnergyOutput& last() const { return last_; }
 
  private:
@@ -107,6 +117,7 @@ class EnergyMonitorCore {
   MotorPowerModel power_;
   Downwash method_;
   double dv_;
+  double wind_tau_s_;
   bool have_ = false;
   MonitorInput prev_;
   EnergyOutput last_;

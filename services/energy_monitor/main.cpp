@@ -40,6 +40,10 @@ ecoflight::EnergyState to_msg(const EnergyMonitorCore::Snapshot& snap, std::uint
   m.measured_epm_eq28_Jpm(o.measured_epm_eq28_Jpm);
   m.cruise_energy_per_ground_m_eq28_Jpm(o.cruise_energy_per_ground_m_eq28_Jpm);
   m.ground_distance_m(o.ground_distance_m);
+  m.wind_along_track_raw_mps(o.wind_along_track_raw_mps);
+  m.wind_along_track_mps(o.wind_along_track_mps);
+  m.epgm_model_Jpm(o.epgm_model_Jpm);
+  m.epgm_gradient_Jpm_per_mps(o.epgm_gradient_Jpm_per_mps);
   m.resume_cruise_energy_eq28_J(snap.cruise_energy_eq28_J);
   m.resume_cruise_ground_distance_m(snap.cruise_ground_distance_m);
   m.resume_exhausted_warned(snap.exhausted_warned);
@@ -71,6 +75,10 @@ EnergyMonitorCore::Snapshot from_msg(const ecoflight::EnergyState& m) {
   o.measured_epm_eq28_Jpm = m.measured_epm_eq28_Jpm();
   o.cruise_energy_per_ground_m_eq28_Jpm = m.cruise_energy_per_ground_m_eq28_Jpm();
   o.ground_distance_m = m.ground_distance_m();
+  o.wind_along_track_raw_mps = m.wind_along_track_raw_mps();
+  o.wind_along_track_mps = m.wind_along_track_mps();
+  o.epgm_model_Jpm = m.epgm_model_Jpm();
+  o.epgm_gradient_Jpm_per_mps = m.epgm_gradient_Jpm_per_mps();
   snap.cruise_energy_eq28_J = m.resume_cruise_energy_eq28_J();
   snap.cruise_ground_distance_m = m.resume_cruise_ground_distance_m();
   snap.exhausted_warned = m.resume_exhausted_warned();

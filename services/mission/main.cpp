@@ -339,7 +339,9 @@ int run(edds::ServiceContext& ctx) {
       const auto& rep = core.report();
       spdlog::info("mission {} at step {}: {}", to_string(rep.end_phase), rep.final_step, rep.end_reason);
       if (core.exit_code() != exit_code::kOk)
-        ctx.heartbeat.set(edds::Heartbeat::State::Error, "mission aborted: " + rep.end_reason, core.exit_code());
+        ctx.heartbeat.set(edds::Heartbeat::State::Error,
+                          (core.exit_code() == exit_code::kMissionHardLanding ? "mission failed: " : "mission aborted: ") + rep.end_reason,
+                          core.exit_code());
       std::cout << phase_table(rep, cfg) << std::flush;
       if (rep.touched_down)
         std::cout << "touchdown: " << rep.touchdown_position_error_m << " m from the pad, " << rep.touchdown_vertical_speed_mps

@@ -397,6 +397,15 @@ MissionCore::Output MissionCore::on_tick(const PlantView& s, double wall_s) {
         report_.touchdown_vertical_speed_mps = s.touchdown_vertical_speed_mps;
         report_.touchdown_horizontal_speed_mps = s.touchdown_horizontal_speed_mps;
         report_.touchdown_position_error_m = std::hypot(s.x[sx::X] - m.destination_x_m, s.x[sx::Y] - m.destination_y_m);
+        report_.touchdown_within_limits = report_.touchdown_position_error_m <= m.touchdown_max_error_m &&
+                                          s.touchdown_vertical_speed_mps <= m.touchdown_max_vertical_speed_mps;
+        if (!report_.touchdown_within_limits) {
+          // Not a landing to report as one: the mission ends with exit 31 and says by how much.
+          aborted_code_ = exit_code::kMissionHardLanding;
+          out.events.push_back("touchdown OUTSIDE the limits: " + num(report_.touchdown_position_error_m, 3) + " m from the pad (limit " +
+                               num(m.touchdown_max_error_m, 3) + " m), " + num(s.touchdown_vertical_speed_mps, 3) + " m/s down (limit " +
+                               num(m.touchdown_max_vertical_speed_mps, 3) + " m/s); exit code 31");
+        }
         desired_ = mode(s.step, s.sim_time_ns, kIdle, kPhaseHover);
         landed_ns_ = s.sim_time_ns;
         enter(Phase::Landed, s,
@@ -758,6 +767,10 @@ MissionCore::Output MissionCore::on_reply(const PlanReply& r, double wall_s) {
     return out;
   }
   optimizer_wait_since_.reset();
+  if (req.warm_source && after_source_) {
+    send_after_source(&r, wall_s, out);
+    return out;
+  }
   if (req.purpose == Purpose::Prediction) {
     finish_prediction(&r);
     if (r.status != PlanStatus::Ok) out.events.push_back("the prediction's landing plan failed; the prediction leaves the landing out");
@@ -815,8 +828,32 @@ MissionCore::Output MissionCore::on_optimizer_back(double wall_s) {
   const Pending p = *pending_;
   pending_.reset();
   out.events.push_back("a trajectory optimizer is back after " + num(wall_s - optimizer_wait_since_.value_or(wall_s), 3) + " s");
+  if (p.request.warm_start_request_id != 0 && !p.request.warm_source) {
+    // The optimizer back may be a new instance, which holds no earlier solution: solving this
+    // request cold would fly another (if nearby) optimum than the uninterrupted flight. So its warm
+    // start's source goes first, unchanged (the same solution, bit for bit), then this request from it.
+    for (const auto& rec : report_.plans)
+      if (rec.request.request_id == p.request.warm_start_request_id) {
+        PlanRequest src = rec.request;
+        src.warm_source = true;
+        after_source_ = p;
+        out.events.push_back("request " + std::to_string(p.request.request_id) + " starts from request " + std::to_string(src.request_id) +
+                             "'s solution: solving that again first");
+        send(src, wall_s, out);
+        return out;
+      }
+  }
   send(p.request, wall_s, out, p.attempt);
   return out;
+}
+
+void MissionCore::send_after_source(const PlanReply* source, double wall_s, Output& out) {
+  Pending dep = *after_source_;
+  after_source_.reset();
+  const bool ok = source && source->status == PlanStatus::Ok;
+  dep.request.warm_start_request_id = ok ? source->request_id : 0;
+  if (!ok) out.events.push_back("the warm start's source failed again; request sent cold");
+  send(dep.request, wall_s, out, dep.attempt);
 }
 
 MissionCore::Output MissionCore::on_wall_clock(double wall_s) {
@@ -853,6 +890,11 @@ MissionCore::Output MissionCore::on_wall_clock_impl(double wall_s, const std::st
   }
   const std::string why = "no reply from the trajectory optimizer to the " + std::string(to_string(o.request.purpose)) + " request " +
                           std::to_string(o.request.request_id) + " (" + reason + "; " + std::to_string(o.attempt + 1) + " attempts)";
+  if (o.request.warm_source && after_source_) {
+    out.events.push_back(why);
+    send_after_source(nullptr, wall_s, out);
+    return out;
+  }
   if (o.request.purpose == Purpose::Prediction) {
     out.events.push_back(why + "; the prediction leaves the landing out");
     finish_prediction(nullptr);
@@ -902,7 +944,12 @@ void MissionCore::finish(Output& out) {
   const PlantView& s = *last_state_;
   close_phase(s);
   report_.end_phase = Phase::Landed;
-  report_.end_reason = "landed";
+  report_.end_reason = report_.touchdown_within_limits
+                            ? "landed"
+                            : "landed outside the limits: " + num(report_.touchdown_position_error_m, 3) + " m from the pad, " +
+                                  num(report_.touchdown_vertical_speed_mps, 3) + " m/s down (mission.touchdown_max_error_m " +
+                                  num(cfg_.mission.touchdown_max_error_m, 3) + " m, touchdown_max_vertical_speed_mps " +
+                                  num(cfg_.mission.touchdown_max_vertical_speed_mps, 3) + " m/s)";
   report_.final_step = s.step;
   report_.final_plant_energy_J = s.energy_cvode_eq28_J;
   report_.final_energy = energy_;

@@ -85,6 +85,7 @@ struct PlanRequest {
   std::uint64_t warm_start_request_id = 0;  // 0: cold; else start from that reply's solution
   double warm_start_offset_s = 0.0;
   std::uint32_t max_iterations = 0;         // 0: the optimizer's
+  bool warm_source = false;                 // sent again only as the warm start of a re-sent request
 };
 
 /// = IDL TrajectoryStatus for the first six; Timeout: no reply in mission.plan_timeout_s, or the
@@ -191,6 +192,7 @@ struct Report {
   double touchdown_vertical_speed_mps = 0.0;
   double touchdown_horizontal_speed_mps = 0.0;
   std::int64_t touchdown_time_ns = 0;
+  bool touchdown_within_limits = false;  // mission.touchdown_max_error_m and _vertical_speed_mps
   // Totals at the final tick.
   std::optional<EnergyView> final_energy;
   double final_plant_energy_J = 0.0;  // the plant's CVODE eq. (28) total at the same step
@@ -289,6 +291,8 @@ class MissionCore {
   bool settled_at_hold_point(const PlantView& s) const;
   void enter(Phase p, const PlantView& s, const std::string& why, Output& out);
   void send(PlanRequest r, double wall_s, Output& out, int attempt = 0);
+  /// Sends the request waiting in after_source_, from `source`'s solution (cold without one).
+  void send_after_source(const PlanReply* source, double wall_s, Output& out);
   PlanRequest takeoff_request(const Search& sr, double tf, long nodes);
   PlanRequest landing_request(const Search& sr, double tf, long nodes);
   PlanRequest prediction_request();
@@ -335,6 +339,9 @@ class MissionCore {
   std::optional<Search> search_;
   std::optional<Outstanding> outstanding_;
   std::optional<Pending> pending_;
+  /// A request that starts from an earlier solution, waiting while a new optimizer instance solves
+  /// that earlier request again (it holds none of the old instance's solutions).
+  std::optional<Pending> after_source_;
   std::optional<double> optimizer_wait_since_;  // wall time of the first busy refusal or loss in a row
   double busy_backoff_s_ = 0.0;
   std::optional<std::uint64_t> deferred_;  // lockstep: the step whose answer is held back

@@ -212,6 +212,7 @@ void write_report(const std::string& dir, const Report& r, const Config& cfg, co
     o << "touchdown_vertical_speed_mps," << r.touchdown_vertical_speed_mps << '\n';
     o << "touchdown_horizontal_speed_mps," << r.touchdown_horizontal_speed_mps << '\n';
     o << "touchdown_time_s," << ns_to_s(r.touchdown_time_ns) << '\n';
+    o << "touchdown_within_limits," << (r.touchdown_within_limits ? 1 : 0) << '\n';
     o << "plant_energy_eq28_J," << r.final_plant_energy_J << '\n';
     o << "monitor_energy_eq28_J," << (r.final_energy ? r.final_energy->energy_eq28_J : 0.0) << '\n';
     o << "monitor_energy_cruise_epm_J," << (r.final_energy ? r.final_energy->energy_cruise_epm_J : 0.0) << '\n';

@@ -93,7 +93,8 @@ const char* const kEnergyHeader =
     "energy_eq28_J,energy_hover_eq28_J,energy_takeoff_eq28_J,energy_cruise_eq28_J,energy_landing_eq28_J,"
     "battery_energy_left_J,state_of_charge,downwash,epm_model_Jpm,epm_model_perturbed_Jpm,epm_dv_mps,"
     "epm_gradient_Jpm_per_mps,measured_epm_eq28_Jpm,cruise_energy_per_ground_m_eq28_Jpm,ground_distance_m,"
-    "usable_energy_left_fraction,energy_cruise_epm_J";
+    "usable_energy_left_fraction,energy_cruise_epm_J,wind_along_track_raw_mps,wind_along_track_mps,epgm_model_Jpm,"
+    "epgm_gradient_Jpm_per_mps";
 const char* const kCommandHeader = "step,sim_time_ns,airspeed_cmd_mps,regulator_active,p_term_mps,i_term_mps,d_term_mps";
 const char* const kModeHeader =
     "step,sim_time_ns,mode,phase,altitude_m,heading_rad,airspeed_mps,trajectory_request_id,target_x_m,target_y_m,command_id";
@@ -278,6 +279,7 @@ int run(edds::ServiceContext& ctx) {
         r.d(e.battery_energy_left_J()).d(e.state_of_charge()).i(static_cast<int>(e.downwash())).d(e.epm_model_Jpm());
         r.d(e.epm_model_perturbed_Jpm()).d(e.epm_dv_mps()).d(e.epm_gradient_Jpm_per_mps()).d(e.measured_epm_eq28_Jpm());
         r.d(e.cruise_energy_per_ground_m_eq28_Jpm()).d(e.ground_distance_m()).d(e.usable_energy_left_fraction()).d(e.energy_cruise_epm_J());
+        r.d(e.wind_along_track_raw_mps()).d(e.wind_along_track_mps()).d(e.epgm_model_Jpm()).d(e.epgm_gradient_Jpm_per_mps());
         if (write(energy_csv, r)) energy_s.last = e.step(), energy_s.any = true, ++energy_s.rows;
       }
       publish_progress();

@@ -8,6 +8,7 @@ add_executable(ecoflight_cosim_unit_tests
   test_plant_core.cpp
   test_energy_monitor_core.cpp
   test_cruise_regulator_core.cpp
+  test_wind_aware.cpp
   test_cosim_config.cpp
   test_dds_layer.cpp
 )

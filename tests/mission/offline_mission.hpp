@@ -107,7 +107,7 @@ inline OfflineResult run_offline_mission(
     }
     if (regulator.due(k) && e) {
       RegulatorInput ri{e->out.step, e->out.sim_time_ns, e->out.airspeed_mps, e->out.epm_gradient_Jpm_per_mps,
-                        e->out.mode == static_cast<int>(PlantMode::Cruise)};
+                        e->out.mode == static_cast<int>(PlantMode::Cruise), e->out.epgm_gradient_Jpm_per_mps};
       if (auto c = regulator.update(ri)) plant.on_airspeed_command(c->out.airspeed_cmd_mps, c->out.sim_time_ns);
     }
     if (core.due(k) && !done) {

@@ -213,6 +213,31 @@ TEST(MissionCore, AWarmLandingThatFailsFallsBackToTheHorizonSearchAndWarmStartsC
   }
 }
 
+// A touchdown off the pad or too fast is not reported as a landing: exit 31, the report says by how much.
+TEST(MissionCore, ATouchdownOutsideTheLimitsEndsWithExit31) {
+  for (const bool fast : {true, false}) {
+    Driver d(mission_config());
+    PlantView c = fly_to_landing_start(d, [](const PlanRequest&) { return true; });
+    d.serve([](const PlanRequest&) { return true; });
+    ASSERT_EQ(d.answer->mode, kTrajectory);
+    PlantView t = c;
+    t.step += 3000, t.sim_time_ns = static_cast<std::int64_t>(t.step) * 10'000'000;
+    t.mode = kIdle, t.on_ground = true, t.x[sx::Z] = 0.0, t.touchdown_count = 1, t.touchdown_time_ns = t.sim_time_ns;
+    t.x[sx::X] = fast ? 6070.3 : 6072.0;  // 0.09 m or 1.79 m from the pad (limit 0.5 m)
+    t.touchdown_vertical_speed_mps = fast ? 2.4 : 0.3;  // limit 0.5 m/s
+    d.tick(t);
+    ASSERT_EQ(d.core.phase(), Phase::Landed);
+    EXPECT_FALSE(d.core.report().touchdown_within_limits);
+    EXPECT_EQ(d.core.exit_code(), exit_code::kMissionHardLanding);
+    EXPECT_TRUE(joined(d.events, "touchdown OUTSIDE the limits"));
+    PlantView f = t;
+    f.step += 100, f.sim_time_ns += 1'000'000'000;
+    d.take(d.core.on_energy(EnergyView{f.step, f.sim_time_ns, 1.0, {}, 0.0, 1.0, 1.0, 0.0}));
+    EXPECT_TRUE(d.tick(f).done);
+    EXPECT_NE(d.core.report().end_reason.find("landed outside the limits"), std::string::npos) << d.core.report().end_reason;
+  }
+}
+
 TEST(MissionCore, InfeasibleWithTheAbortPolicyOrNoFeasibleHorizonAborts) {
   Config c = mission_config();
   c.mission.infeasible_policy = "abort";
@@ -311,6 +336,48 @@ TEST(MissionCore, ARequestLostWithItsOptimizerIsSentAgainUnchangedToTheNextOne) 
   // The flight goes on as if nothing happened.
   d.serve([](const PlanRequest&) { return true; });
   EXPECT_EQ(d.core.phase(), Phase::Takeoff);
+}
+
+// A new optimizer instance holds none of the old one's solutions: a lost request that starts from
+// one (the landing, from the prediction) has its source solved again first, unchanged, and is then
+// sent from the source's new id, so the flight is the uninterrupted one.
+TEST(MissionCore, AWarmRequestLostWithItsOptimizerHasItsSourceSolvedAgainFirst) {
+  Driver d(mission_config());
+  fly_to_landing_start(d, [](const PlanRequest&) { return true; });
+  const PlanRequest landing = d.requests.back();
+  const PlanRequest prediction = d.requests[0];
+  ASSERT_EQ(landing.warm_start_request_id, prediction.request_id);
+  d.wall += 1.0;
+  d.take(d.core.on_optimizer_lost("trajectory optimizer restarted", d.wall));
+  d.wall += 2.0;
+  d.take(d.core.on_optimizer_back(d.wall));
+  const PlanRequest source = d.requests.back();
+  EXPECT_EQ(source.purpose, Purpose::Prediction);
+  EXPECT_TRUE(source.warm_source);
+  EXPECT_NE(source.request_id, prediction.request_id);
+  EXPECT_EQ(source.x0, prediction.x0);
+  EXPECT_EQ(source.nodes, prediction.nodes);
+  EXPECT_EQ(source.tf_s, prediction.tf_s);
+  EXPECT_TRUE(joined(d.events, "solving that again first"));
+  d.reply(plan_for(source));
+  const PlanRequest again = d.requests.back();
+  EXPECT_EQ(again.purpose, Purpose::Landing);
+  EXPECT_EQ(again.x0, landing.x0);
+  EXPECT_EQ(again.warm_start_request_id, source.request_id);
+  EXPECT_EQ(d.core.phase(), Phase::Landing);  // the source's reply did not restart the take-off search
+  d.reply(plan_for(again));
+  ASSERT_TRUE(d.answer);
+  EXPECT_EQ(d.answer->mode, kTrajectory);
+  EXPECT_EQ(d.answer->trajectory_request_id, again.request_id);
+  // A source that fails (or never answers) leaves the request cold.
+  Driver e(mission_config());
+  fly_to_landing_start(e, [](const PlanRequest&) { return true; });
+  e.take(e.core.on_optimizer_lost("trajectory optimizer restarted", e.wall));
+  e.take(e.core.on_optimizer_back(e.wall));
+  e.reply(plan_for(e.requests.back(), PlanStatus::Infeasible));
+  EXPECT_EQ(e.requests.back().purpose, Purpose::Landing);
+  EXPECT_EQ(e.requests.back().warm_start_request_id, 0u);
+  EXPECT_TRUE(joined(e.events, "request sent cold"));
 }
 
 TEST(MissionCore, ABusyOptimizerIsAskedAgainWithABackOffThatDoublesAndGivenUpOnAfterTheWait) {

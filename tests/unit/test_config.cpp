@@ -1,6 +1,7 @@
 // The config schema: defaults, derived constants, and errors that name the key.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -85,6 +86,46 @@ TEST(Config, WrongTypesAreRejectedNamingTheKey) {
 TEST(Config, SyntaxErrorAndMissingFileAreConfigErrors) {
   EXPECT_NE(error_of("version: [1\n").find("YAML"), std::string::npos);
   EXPECT_THROW(load_config_file("/nonexistent/ecoflight.yaml"), ConfigError);
+}
+
+/// The ConfigError loading `path` throws (a failure, and key "<none>", when it loads).
+ConfigError load_error(const std::string& path) {
+  try {
+    load_config_file(path);
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  ADD_FAILURE() << path << " was accepted";
+  return ConfigError("<none>", "accepted");
+}
+
+// A scenario as the keys it changes: `base:` is read first (relative to the file), then the file.
+TEST(Config, ABaseFileIsReadFirstAndItsKeysAreOverriddenByTheFile) {
+  const std::string dir = ::testing::TempDir() + "config_base_test";
+  std::filesystem::create_directories(dir + "/wind");
+  auto write = [&](const std::string& name, const std::string& text) { std::ofstream(dir + "/" + name) << text; };
+  write("base.yaml", "version: 1\nmission:\n  rate_hz: 5\nplant:\n  wind:\n    steady_x_mps: -3\n");
+  write("wind/head6.yaml", "base: ../base.yaml\nplant:\n  wind:\n    steady_x_mps: -6\n");
+  const Config c = load_config_file(dir + "/wind/head6.yaml");
+  EXPECT_EQ(c.cosim.plant.wind.steady_x_mps, -6.0);  // the file's
+  EXPECT_EQ(c.mission.rate_hz, 5.0);                 // the base's (version too: it is required)
+  // An error names the key and the file it is in: the overlay's, or the base's.
+  write("wind/typo.yaml", "base: ../base.yaml\nplant:\n  wind:\n    stedy_x_mps: -6\n");
+  const ConfigError typo = load_error(dir + "/wind/typo.yaml");
+  EXPECT_EQ(typo.key(), "plant.wind.stedy_x_mps");
+  EXPECT_NE(std::string(typo.what()).find("typo.yaml"), std::string::npos) << typo.what();
+  write("wind/bad_in_base.yaml", "base: ../typo_base.yaml\n");
+  write("typo_base.yaml", "version: 1\nmision:\n  rate_hz: 5\n");
+  const ConfigError in_base = load_error(dir + "/wind/bad_in_base.yaml");
+  EXPECT_EQ(in_base.key(), "mision");
+  EXPECT_NE(std::string(in_base.what()).find("typo_base.yaml"), std::string::npos) << in_base.what();
+  write("a.yaml", "base: b.yaml\nversion: 1\n");
+  write("b.yaml", "base: a.yaml\n");
+  const ConfigError cycle = load_error(dir + "/a.yaml");
+  EXPECT_EQ(cycle.key(), "base");
+  EXPECT_NE(std::string(cycle.what()).find("nested bases"), std::string::npos) << cycle.what();
+  write("missing.yaml", "base: nowhere.yaml\n");
+  EXPECT_NE(std::string(load_error(dir + "/missing.yaml").what()).find("cannot open"), std::string::npos);
 }
 
 TEST(Config, DumpRoundTripsExactly) {

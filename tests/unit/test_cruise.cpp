@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "ecoflight/cruise.hpp"
 
@@ -66,6 +67,34 @@ TEST(EpmOptimum, RootMatchesReferenceWithin0p05) {
   EXPECT_NEAR(opt.epm_Jpm, 42.49, 0.05);
   // Range at the optimum (NOTES: about 5.30 km, shorter than the route's 5.67 km cruise).
   EXPECT_NEAR(range_m(kPaper, opt.epm_Jpm), 5300.0, 10.0);
+}
+
+// Issue 12: energy per ground metre in an along-track wind. Without wind it is EPM; its optimum is
+// where the tangent from (-w, 0) touches the power curve P(V) = EPM(V) V, i.e. P'(V)(V + w) = P(V),
+// checked here by central differences of P, independently of the minimiser.
+TEST(Epgm, IsEpmInCalmAirAndItsOptimumMovesUpInHeadwindAndDownInTailwind) {
+  for (double v : {3.0, 11.93, 20.0}) EXPECT_DOUBLE_EQ(epgm_Jpm(kPaper, v, 0.0, Downwash::Root), epm_Jpm(kPaper, v, Downwash::Root));
+  const EpmOptimum calm = epgm_minimum(kPaper, Downwash::Root, 0.0);
+  const EpmOptimum ref = epm_minimum(kPaper, Downwash::Root);
+  EXPECT_NEAR(calm.airspeed_mps, ref.airspeed_mps, 1e-6);
+  EXPECT_NEAR(calm.epm_Jpm, ref.epm_Jpm, 1e-9);
+  EXPECT_EQ(epgm_Jpm(kPaper, 5.0, -5.0, Downwash::Root), std::numeric_limits<double>::infinity());  // hovering over one spot
+  double previous_v = 1e9, previous_e = 0.0;
+  for (double w : {-9.0, -6.0, -3.0, 0.0, 3.0, 6.0}) {
+    const EpmOptimum o = epgm_minimum(kPaper, Downwash::Root, w);
+    EXPECT_LT(o.airspeed_mps, previous_v) << "w = " << w;  // tailwind up: optimum airspeed down
+    if (w > -9.0) {
+      EXPECT_LT(o.epm_Jpm, previous_e) << "w = " << w;  // and cheaper per ground metre
+    }
+    previous_v = o.airspeed_mps, previous_e = o.epm_Jpm;
+    auto P = [](double v) { return epm_Jpm(kPaper, v, Downwash::Root) * v; };
+    const double V = o.airspeed_mps, h = 1e-4;
+    const double dP = (P(V + h) - P(V - h)) / (2 * h);
+    EXPECT_NEAR(dP * (V + w), P(V), 1e-5 * P(V)) << "w = " << w;
+    // Nothing on a grid around it is cheaper.
+    for (double dv = -2.0; dv <= 2.0; dv += 0.25) EXPECT_GE(epgm_Jpm(kPaper, V + dv, w, Downwash::Root), o.epm_Jpm - 1e-9);
+  }
+  EXPECT_THROW(epgm_minimum(kPaper, Downwash::Root, std::nan("")), std::invalid_argument);
 }
 
 // NOTES reference table, quoted to 0.1 J/m: agree within 0.1 J/m + 0.1 %.

@@ -33,10 +33,13 @@ class ConfigError : public std::runtime_error {
   /// Dotted key the error is about ("drone.body.mass_kg"), empty for file-level errors.
   const std::string& key() const noexcept { return key_; }
   const std::string& message() const noexcept { return message_; }
+  /// The file (or string origin) it is about; empty until the loader names it.
+  const std::string& origin() const noexcept { return origin_; }
 
  private:
   std::string key_;
   std::string message_;
+  std::string origin_;
 };
 
 /// One schema entry, for documentation and `--print-config` style tools.
@@ -52,7 +55,9 @@ struct KeyInfo {
 Config default_config();
 /// Parses YAML text. `origin` names the source in error messages.
 Config load_config_string(const std::string& yaml_text, const std::string& origin = "<string>");
-/// Reads and parses a file; a missing or unreadable file is a ConfigError too.
+/// Reads and parses a file; a missing or unreadable file is a ConfigError too. A top-level
+/// `base: FILE` (relative to this file's directory) is read first and this file's keys override
+/// its (a scenario as the few keys it changes; bases nest up to 8 deep).
 Config load_config_file(const std::string& path);
 /// The whole configuration as YAML (every key, current values), loadable by `load_config_string`.
 std::string dump_config(const Config& config);

@@ -99,6 +99,7 @@ struct PlantConfig {
 struct EnergyMonitorConfig {
   std::string downwash = "root";            // root | hover | glauert
   double epm_dv_mps = 0.01;                 // Delta V of eq. (8)
+  double wind_filter_time_constant_s = 2.0; // low-pass of the along-track wind estimate (issue 12)
 };
 
 /// `cruise_regulator`: eq. (9).
@@ -112,6 +113,7 @@ struct CruiseRegulatorConfig {
   double rate_limit_mps2 = 2.0;             // max change of the command per second
   double integral_limit = 5.0;              // |integral(grad EPM)| bound [J/m/(m/s) s] (anti-windup)
   double rate_hz = 20.0;                    // command rate (sim time)
+  std::string objective = "epm";            // epm: the paper's eq. (8) gradient; epgm: energy per ground metre in the estimated wind (issue 12)
 };
 
 struct CosimConfig {

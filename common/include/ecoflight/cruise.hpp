@@ -72,4 +72,14 @@ struct EpmOptimum {
 };
 EpmOptimum epm_minimum(const Vehicle& v, Downwash method, double lo_mps = 0.5, double hi_mps = 40.0);
 
+/// Energy per metre of ground travelled in a wind along the track (issue 12, beyond the paper):
+/// EPGM = P(V_a) / (V_a + w), with P(V_a) = EPM(V_a) V_a the model's cruise power and w the wind
+/// component along the track [m/s] (tailwind > 0, headwind < 0). +inf where V_a + w <= 0 (no
+/// progress over the ground). w = 0 gives EPM.
+double epgm_Jpm(const Vehicle& v, double airspeed_mps, double tailwind_mps, Downwash method);
+
+/// Airspeed that minimises EPGM on [lo, hi] for a steady along-track wind (the offline optimum a
+/// wind-aware regulator should settle to). `epm_Jpm` of the result is the EPGM there.
+EpmOptimum epgm_minimum(const Vehicle& v, Downwash method, double tailwind_mps, double lo_mps = 0.5, double hi_mps = 40.0);
+
 }  // namespace ecoflight

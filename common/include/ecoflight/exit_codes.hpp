@@ -24,4 +24,5 @@ inline constexpr int kTrajectoryBusy = 23;     // the service refused for its ow
 inline constexpr int kTrajectoryServiceLost = 24;  // the service died (heartbeat lost) while the request was outstanding
 // Mission (ecoflight-mission).
 inline constexpr int kMissionAborted = 30;  // the mission gave up (no plan, no reply, energy verdict); the report says why
+inline constexpr int kMissionHardLanding = 31;  // it touched down, but off the pad or too fast (mission.touchdown_max_*); the report says by how much
 }  // namespace ecoflight::exit_code

@@ -41,6 +41,8 @@ struct MissionConfig {
   double optimizer_wait_s = 60.0;             // wall time to wait for a lost or busy optimizer, then abort
   std::string energy_verdict = "warn";        // warn | abort: a prediction above the usable energy
   double post_landing_s = 1.0;                // sim time on the pad before the mission ends
+  double touchdown_max_error_m = 0.5;         // a touchdown farther from the pad is not a landing (exit 31)
+  double touchdown_max_vertical_speed_mps = 0.5;  // nor one faster down (exit 31)
   double max_duration_s = 1800.0;             // sim time after which the mission aborts (a watchdog)
   double startup_timeout_s = 120.0;           // wall time to wait for the plant's first state
   double realtime_plan_lead_s = 2.0;          // real time: wall seconds a plan starts after its request
