@@ -49,7 +49,25 @@ std::vector<TopicChange> TopicSelector::update(const std::vector<tools::TopicInf
 
 bool Throttle::accept(std::uint32_t channel, std::uint32_t vehicle, Clock::time_point now) {
   if (rate_hz_ <= 0) return true;
-  return limiters_.try_emplace({channel, vehicle}, rate_hz_).first->second.accept(now);
+  const bool ok = limiters_.try_emplace({channel, vehicle}, rate_hz_).first->second.accept(now);
+  if (ok) held_.erase({channel, vehicle});
+  return ok;
+}
+
+void Throttle::hold(std::uint32_t channel, std::uint32_t vehicle) { held_.insert({channel, vehicle}); }
+
+std::vector<Throttle::Key> Throttle::due(Clock::time_point now) {
+  std::vector<Key> out;
+  for (auto it = held_.begin(); it != held_.end();) {
+    auto lim = limiters_.find(*it);
+    if (lim == limiters_.end() || lim->second.accept(now)) {
+      out.push_back(*it);
+      it = held_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  return out;
 }
 
 void LatencyStats::add(double latency_s) {

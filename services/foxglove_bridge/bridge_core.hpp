@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,12 +51,21 @@ class TopicSelector {
 class Throttle {
  public:
   explicit Throttle(double rate_hz) : rate_hz_(rate_hz) {}
-  /// True when the sample of `channel` and `vehicle` at `now` is forwarded.
+  using Key = std::pair<std::uint32_t, std::uint32_t>;  // channel, vehicle
+  /// True when the sample of `channel` and `vehicle` at `now` is forwarded (and any held one of
+  /// theirs is then obsolete).
   bool accept(std::uint32_t channel, std::uint32_t vehicle, Clock::time_point now);
+  /// The caller keeps the sample accept() just refused, as the newest of its channel and vehicle.
+  void hold(std::uint32_t channel, std::uint32_t vehicle);
+  /// The held samples the limiter lets go at `now` (each takes its slot and is no longer held):
+  /// the trailing edge, so that the last sample of a topic, e.g. the mission's LANDED state, is
+  /// forwarded even when nothing follows it.
+  std::vector<Key> due(Clock::time_point now);
 
  private:
   double rate_hz_;
-  std::map<std::pair<std::uint32_t, std::uint32_t>, tools::RateLimiter> limiters_;
+  std::map<Key, tools::RateLimiter> limiters_;
+  std::set<Key> held_;
 };
 
 class LatencyStats {

@@ -47,7 +47,10 @@ class Forwarder : public fdds::DataReaderListener {
  public:
   Forwarder(const reflect::TypeInfo& type, fg::Server& server, double rate_hz)
       : type_(type), server_(server), throttle_(rate_hz), sample_(type.create()) {}
-  ~Forwarder() override { type_.destroy(sample_); }
+  ~Forwarder() override {
+    type_.destroy(sample_);
+    for (auto& [vehicle, buf] : held_) type_.destroy(buf);
+  }
   void set_channel(std::uint32_t c) { channel_ = c; }
 
   void on_data_available(fdds::DataReader* reader) override {
@@ -61,14 +64,35 @@ class Forwarder : public fdds::DataReaderListener {
       if (sent_ns > 0) latency_.add(static_cast<double>(static_cast<std::int64_t>(now_ns) - sent_ns) * 1e-9);
       const std::uint32_t channel = channel_;
       if (channel == 0 || !server_.has_subscribers(channel)) continue;
-      if (!throttle_.accept(channel, type_.vehicle_id(sample_), fg::Clock::now())) {
+      const std::uint32_t vehicle = type_.vehicle_id(sample_);
+      if (!throttle_.accept(channel, vehicle, fg::Clock::now())) {
+        // Kept as the newest of its vehicle (a buffer swap, no copy): flush() forwards it once
+        // the limiter allows, unless a newer sample is forwarded first.
         ++throttled_;
+        void*& buf = held_[vehicle];
+        if (!buf) buf = type_.create();
+        std::swap(sample_, buf);
+        held_ns_[vehicle] = now_ns;
+        throttle_.hold(channel, vehicle);
         continue;
       }
       json_.clear();
       type_.to_json(json_, sample_);
       server_.publish(channel, now_ns, json_);
       ++forwarded_;
+    }
+  }
+  /// Forwards the held samples whose turn has come (the throttle's trailing edge).
+  void flush() {
+    std::lock_guard l(m_);
+    const std::uint32_t channel = channel_;
+    for (const auto& [ch, vehicle] : throttle_.due(fg::Clock::now())) {
+      if (ch != channel || !server_.has_subscribers(channel)) continue;
+      json_.clear();
+      type_.to_json(json_, held_[vehicle]);
+      server_.publish(channel, held_ns_[vehicle], json_);
+      ++forwarded_;
+      --throttled_;
     }
   }
   std::string summary() {
@@ -86,6 +110,8 @@ class Forwarder : public fdds::DataReaderListener {
   std::string json_;
   fg::LatencyStats latency_;
   std::uint64_t received_ = 0, forwarded_ = 0, throttled_ = 0;
+  std::map<std::uint32_t, void*> held_;  // per vehicle: the newest throttled sample
+  std::map<std::uint32_t, std::uint64_t> held_ns_;
   std::mutex m_;
 };
 
@@ -160,7 +186,12 @@ int main(int argc, char** argv) {
             b.forwarder->set_channel(id);
             spdlog::info("{} [{}]: channel {}, {} reader", ch.topic, type.type_name, id, tools::describe(ch.qos));
           }
-          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          // The throttle's trailing edge every 20 ms; the graph every 100 ms.
+          for (int i = 0; i < 5 && !edds::shutdown_requested(); ++i) {
+            for (auto& [topic, b] : bridged)
+              if (b.forwarder) b.forwarder->flush();
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          }
         }
         for (auto& [topic, b] : bridged) {
           ctx.participant.raw_subscriber()->delete_datareader(b.reader);

@@ -195,6 +195,27 @@ TEST(FoxgloveBridge, ThrottleLimitsEachTopicAndVehicleOnItsOwn) {
   EXPECT_EQ(n, 100);
 }
 
+// The trailing edge: the last sample of a burst is held and goes once its slot comes, so a final
+// state (the mission's LANDED) is not lost because nothing followed it; a newer forwarded sample
+// makes the held one obsolete.
+TEST(FoxgloveBridge, AThrottledLastSampleIsForwardedWhenItsSlotComes) {
+  Throttle t(10.0);
+  const auto t0 = Clock::now();
+  ASSERT_TRUE(t.accept(1, 1, t0));
+  ASSERT_FALSE(t.accept(1, 1, t0 + std::chrono::milliseconds(10)));
+  t.hold(1, 1);
+  EXPECT_TRUE(t.due(t0 + std::chrono::milliseconds(50)).empty());  // its slot has not come
+  const auto d = t.due(t0 + std::chrono::milliseconds(101));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0], Throttle::Key(1, 1));
+  EXPECT_TRUE(t.due(t0 + std::chrono::milliseconds(500)).empty());  // sent once
+  // Held, then overtaken by a forwarded newer sample: nothing left to flush.
+  ASSERT_FALSE(t.accept(1, 1, t0 + std::chrono::milliseconds(150)));
+  t.hold(1, 1);
+  ASSERT_TRUE(t.accept(1, 1, t0 + std::chrono::milliseconds(301)));
+  EXPECT_TRUE(t.due(t0 + std::chrono::milliseconds(1000)).empty());
+}
+
 TEST(FoxgloveBridge, LatencyQuantiles) {
   LatencyStats s;
   EXPECT_EQ(s.summary(), "no samples");
