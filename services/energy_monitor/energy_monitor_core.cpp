@@ -31,10 +31,12 @@ EnergyMonitorCore::Epm EnergyMonitorCore::epm_at(double v) const {
   return {e0, e1, (e1 - e0) / dv_};
 }
 
-EnergyMonitorCore::Epm EnergyMonitorCore::epgm_at(double v, double w) const {
+EnergyMonitorCore::Epm EnergyMonitorCore::epgm_at(const Epm& epm, double v, double w) const {
+  // EPGM = EPM V / (V + w): from the EPM values already evaluated at V and V + dV (epgm_Jpm's
+  // formula, without evaluating eq. 2 twice more).
   const double w_used = std::max(w, kMinProgress_mps - v);
-  const double e0 = epgm_Jpm(vehicle_, v, w_used, method_);
-  const double e1 = epgm_Jpm(vehicle_, v + dv_, w_used, method_);
+  const double e0 = epm.epm * v / (v + w_used);
+  const double e1 = epm.perturbed * (v + dv_) / (v + dv_ + w_used);
   return {e0, e1, (e1 - e0) / dv_};
 }
 
@@ -119,7 +121,7 @@ std::optional<EnergyMonitorCore::Result> EnergyMonitorCore::advance(const Monito
     const double a = dt / (wind_tau_s_ + dt);
     o.wind_along_track_mps = last_.wind_along_track_mps + a * (o.wind_along_track_raw_mps - last_.wind_along_track_mps);
   }
-  const Epm g = epgm_at(in.airspeed_mps, o.wind_along_track_mps);
+  const Epm g = epgm_at(e, in.airspeed_mps, o.wind_along_track_mps);
   o.epgm_model_Jpm = g.epm;
   o.epgm_gradient_Jpm_per_mps = g.gradient;
   o.measured_epm_eq28_Jpm = in.ground_speed_mps > 0.1 ? o.total_power_eq28_W / in.ground_speed_mps : 0.0;

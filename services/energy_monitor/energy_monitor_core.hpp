@@ -103,11 +103,11 @@ class EnergyMonitorCore {
     double epm, perturbed, gradient;
   };
   Epm epm_at(double airspeed_mps) const;
-  /// The same for EPGM in an along-track wind: {EPGM(V), EPGM(V + dV), gradient}. Where the ground
+  /// The same for EPGM in an along-track wind, from epm_at(V): {EPGM(V), EPGM(V + dV), gradient}. Where the ground
   /// speed V + w would be below kMinProgress_mps the wind is taken as kMinProgress_mps - V (the
   /// model stays finite and its gradient pushes the airspeed up).
   static constexpr double kMinProgress_mps = 0.5;
-  Epm epgm_at(double airspeed_mps, double tailwind_mps) const;
+  Epm epgm_at(const Epm& epm, double airspeed_mps, double tailwind_mps) const;
   const EnergyOutput& last() const { return last_; }
 
  private:

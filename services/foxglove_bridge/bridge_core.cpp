@@ -59,8 +59,7 @@ void Throttle::hold(std::uint32_t channel, std::uint32_t vehicle) { held_.insert
 std::vector<Throttle::Key> Throttle::due(Clock::time_point now) {
   std::vector<Key> out;
   for (auto it = held_.begin(); it != held_.end();) {
-    auto lim = limiters_.find(*it);
-    if (lim == limiters_.end() || lim->second.accept(now)) {
+    if (limiters_.at(*it).accept(now)) {  // held only after accept() made its limiter
       out.push_back(*it);
       it = held_.erase(it);
     } else {

@@ -49,7 +49,7 @@ class Forwarder : public fdds::DataReaderListener {
       : type_(type), server_(server), throttle_(rate_hz), sample_(type.create()) {}
   ~Forwarder() override {
     type_.destroy(sample_);
-    for (auto& [vehicle, buf] : held_) type_.destroy(buf);
+    for (auto& [vehicle, h] : held_) type_.destroy(h.sample);
   }
   void set_channel(std::uint32_t c) { channel_ = c; }
 
@@ -69,10 +69,10 @@ class Forwarder : public fdds::DataReaderListener {
         // Kept as the newest of its vehicle (a buffer swap, no copy): flush() forwards it once
         // the limiter allows, unless a newer sample is forwarded first.
         ++throttled_;
-        void*& buf = held_[vehicle];
-        if (!buf) buf = type_.create();
-        std::swap(sample_, buf);
-        held_ns_[vehicle] = now_ns;
+        Held& h = held_[vehicle];
+        if (!h.sample) h.sample = type_.create();
+        std::swap(sample_, h.sample);
+        h.received_ns = now_ns;
         throttle_.hold(channel, vehicle);
         continue;
       }
@@ -89,8 +89,9 @@ class Forwarder : public fdds::DataReaderListener {
     for (const auto& [ch, vehicle] : throttle_.due(fg::Clock::now())) {
       if (ch != channel || !server_.has_subscribers(channel)) continue;
       json_.clear();
-      type_.to_json(json_, held_[vehicle]);
-      server_.publish(channel, held_ns_[vehicle], json_);
+      const Held& h = held_[vehicle];
+      type_.to_json(json_, h.sample);
+      server_.publish(channel, h.received_ns, json_);
       ++forwarded_;
       --throttled_;
     }
@@ -110,8 +111,11 @@ class Forwarder : public fdds::DataReaderListener {
   std::string json_;
   fg::LatencyStats latency_;
   std::uint64_t received_ = 0, forwarded_ = 0, throttled_ = 0;
-  std::map<std::uint32_t, void*> held_;  // per vehicle: the newest throttled sample
-  std::map<std::uint32_t, std::uint64_t> held_ns_;
+  struct Held {
+    void* sample = nullptr;  // the newest throttled sample of its vehicle
+    std::uint64_t received_ns = 0;
+  };
+  std::map<std::uint32_t, Held> held_;  // by vehicle
   std::mutex m_;
 };
 

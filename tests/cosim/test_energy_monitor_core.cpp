@@ -27,6 +27,35 @@ MonitorInput sample_at(std::uint64_t step, double w, double v, int phase = 2) {
   return in;
 }
 
+// Issue 12: the along-track wind (ground speed - airspeed) through a first-order low-pass, and
+// EPGM = EPM V / (V + w) at the filtered wind, checked against cruise.hpp's epgm_Jpm.
+TEST(EnergyMonitorCore, WindEstimateIsFilteredGroundMinusAirSpeedAndEpgmIsEpmPerGroundMetre) {
+  Config c = default_config();
+  c.cosim.energy_monitor.wind_filter_time_constant_s = 0.09;  // a = 0.01 / (0.09 + 0.01) = 0.1 per step
+  const Vehicle v = Vehicle::from(c.params);
+  EnergyMonitorCore m(v, c.cosim.energy_monitor);
+  auto in = sample_at(0, 1100.0, 12.0);
+  in.ground_speed_mps = 9.0;  // a 3 m/s headwind
+  const auto first = m.update(in);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->out.wind_along_track_raw_mps, -3.0);
+  EXPECT_EQ(first->out.wind_along_track_mps, -3.0);  // the first sample starts the filter
+  in = sample_at(1, 1100.0, 12.0);
+  in.ground_speed_mps = 13.0;  // now a 1 m/s tailwind
+  const auto second = m.update(in);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->out.wind_along_track_raw_mps, 1.0);
+  EXPECT_NEAR(second->out.wind_along_track_mps, -3.0 + 0.1 * 4.0, 1e-12);
+  const double w = second->out.wind_along_track_mps;
+  const double g0 = epgm_Jpm(v, 12.0, w, Downwash::Root), g1 = epgm_Jpm(v, 12.01, w, Downwash::Root);
+  EXPECT_NEAR(second->out.epgm_model_Jpm, g0, 1e-12 * g0);
+  EXPECT_NEAR(second->out.epgm_gradient_Jpm_per_mps, (g1 - g0) / 0.01, 1e-8);
+  // No progress over the ground: the wind is taken as 0.5 m/s - V, finite, the gradient pushes up.
+  const auto stall = m.epgm_at(m.epm_at(2.0), 2.0, -5.0);
+  EXPECT_TRUE(std::isfinite(stall.epm));
+  EXPECT_LT(stall.gradient, 0.0);
+}
+
 TEST(EnergyMonitorCore, PowerPerMotorIsEq28) {
   const Config c = default_config();
   const Vehicle v = Vehicle::from(c.params);
