@@ -9,6 +9,7 @@ add_library(ecoflight_physics
   src/lockstep.cpp
   src/cruise.cpp
   src/integrator.cpp
+  src/descent_bound.cpp
 )
 add_library(ecoflight::physics ALIAS ecoflight_physics)
 target_include_directories(ecoflight_physics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

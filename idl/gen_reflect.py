@@ -14,7 +14,7 @@ Output (into the build tree, next to fastddsgen's code, never committed):
 
 The IDL subset parsed is the one ecoflight.idl uses (docs/topics.md): one module; typedefs of
 fixed-size arrays; enums; structs whose members are basic types, string / string<N>, enums,
-typedef'd or inline fixed arrays, sequence<T> and other structs; @key annotations.
+typedef'd or inline fixed arrays, sequence<T> and sequence<T, N>, and other structs; @key annotations.
 """
 import re
 import sys
@@ -100,9 +100,10 @@ def resolve(spec, typedefs, enums, structs):
     sm = re.fullmatch(r"string(?:\s*<\s*(\d+)\s*>)?", spec)
     if sm:
         return Type("string", size=int(sm.group(1)) if sm.group(1) else None)
-    qm = re.fullmatch(r"sequence\s*<\s*(.+?)\s*>", spec)
+    qm = re.fullmatch(r"sequence\s*<\s*(.+?)\s*(?:,\s*(\d+)\s*)?>", spec)
     if qm:
-        return Type("sequence", elem=resolve(qm.group(1), typedefs, enums, structs))
+        return Type("sequence", elem=resolve(qm.group(1), typedefs, enums, structs),
+                    size=int(qm.group(2)) if qm.group(2) else None)
     if spec in typedefs:
         return typedefs[spec]
     if spec in enums:
@@ -162,6 +163,8 @@ def schema_of(ty, enums):
     items = schema_of(ty.elem, enums)
     if ty.kind == "array":
         return '{"type":"array","items":%s,"minItems":%d,"maxItems":%d}' % (items, ty.size, ty.size)
+    if ty.size:  # a bounded sequence
+        return '{"type":"array","items":%s,"maxItems":%d}' % (items, ty.size)
     return '{"type":"array","items":%s}' % items
 
 

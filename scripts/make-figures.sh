@@ -11,6 +11,12 @@ trap 'rm -rf "$tmp"' EXIT
 "$BUILD/services/ecoflight-epm" --from 0.25 --to 25 --step 0.25 > "$tmp/epm.csv" 2> "$tmp/optima.txt"
 /usr/bin/python3 "$ROOT/scripts/plot_epm.py" "$tmp/epm.csv" "$ROOT/docs/figures" "$tmp/optima.txt"
 "$ROOT/scripts/cosim_fig7.sh" "$BUILD"
+# Figs. 9-10 (docs/results.md, issue 13): the bounds, the multi-start landings and the Fig. 10 sweep
+# into docs/results, about 10 minutes; ECOFLIGHT_FIGURES_OPTIMIZER=0 plots the committed ones.
+if [ "${ECOFLIGHT_FIGURES_OPTIMIZER:-1}" = 1 ]; then
+  "$ROOT/scripts/fig9_fidelity.sh" "$BUILD" "$ROOT/docs/results"
+  "$ROOT/scripts/fig10_sweep.sh" "$BUILD" "$ROOT/docs/results"
+fi
 /usr/bin/python3 "$ROOT/scripts/plot_trajectories.py" "$ROOT/docs/results" "$ROOT/docs/figures"  # Figs. 8-10
 # The whole mission (docs/mission.md): flown by the services, rendered from its report.
 "$ROOT/deploy/local/ecoflight-launch" -b "$BUILD" -o "$tmp/mission" > "$tmp/mission.out"

@@ -6,6 +6,7 @@ add_executable(ecoflight_unit_tests
   unit/test_motor.cpp
   unit/test_quadrotor.cpp
   unit/test_integrator.cpp
+  unit/test_descent_bound.cpp
 )
 target_link_libraries(ecoflight_unit_tests PRIVATE ecoflight::physics GTest::gtest_main ecoflight_warnings)
 target_compile_definitions(ecoflight_unit_tests PRIVATE ECOFLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -77,6 +77,17 @@ ServiceRequest request_from(fuzz::Bytes& in) {
   r.max_iterations = (in.u8() & 1) ? in.raw<std::uint32_t>() : 0;
   if (in.u8() & 1)
     for (std::size_t i = 0; i < 3; ++i) r.wind_mps[i] = in.number(3.0);
+  if ((in.u8() & 3) == 0) {
+    const auto n = static_cast<std::size_t>(in.in_range(0, 10));
+    for (std::size_t i = 0; i < n; ++i) {
+      MotorSpeedWindow w;
+      w.start_s = (in.u8() & 3) == 0 ? 0.0 : in.number(1.0);
+      w.end_s = (in.u8() & 3) == 0 ? r.tf_s : in.number(2.0);
+      w.max_speed_radps = in.number(500.0);
+      r.motor_windows.push_back(w);
+    }
+  }
+  r.multi_start = (in.u8() & 7) == 0;
   return r;
 }
 
@@ -89,6 +100,16 @@ bool acceptable(const ServiceRequest& r, const Config& base) {
   if (!(std::isfinite(r.warm_start_offset_s) && r.warm_start_offset_s >= 0.0)) return false;
   for (double w : r.wind_mps)
     if (!(std::isfinite(w) && std::abs(w) <= 40.0)) return false;
+  if (r.motor_windows.size() > 8) return false;
+  for (const MotorSpeedWindow& w : r.motor_windows) {
+    if (!(std::isfinite(w.start_s) && std::isfinite(w.end_s) && std::isfinite(w.max_speed_radps))) return false;
+    if (!(w.start_s >= 0.0 && w.end_s >= w.start_s && w.max_speed_radps >= 0.0)) return false;
+    for (int i = sx::W1; i <= sx::W4; ++i) {  // a window over an end where that end's motors are faster
+      const auto k = static_cast<std::size_t>(i);
+      if (w.start_s <= 0.0 && r.x0[k] > w.max_speed_radps) return false;
+      if (w.end_s >= r.tf_s && !r.xf_free[k] && r.xf[k] > w.max_speed_radps) return false;
+    }
+  }
   if (r.landing_incentive)
     for (double d : r.destination_m)
       if (!std::isfinite(d)) return false;

@@ -5,6 +5,7 @@ add_executable(ecoflight_optimizer_tests
   test_ground_contact.cpp
   test_node_derivatives.cpp
   test_trajopt.cpp
+  test_fig9_fidelity.cpp
   test_cli.cpp
   test_stagewise_ldl.cpp
 )

@@ -89,6 +89,21 @@ TEST(PlanCli, OutOfMeaningFlagValuesAreUsageErrorsNamingTheFlag) {
   expect_usage_error(exe, "takeoff -q --takeoff-motor-speed -1", "--takeoff-motor-speed");
   expect_usage_error(exe, "landing -q --print-level -3", "--print-level");
   expect_usage_error(exe, "landing -q --resolve-from -1", "--resolve-from");
+  expect_usage_error(exe, "landing -q --motor-window 2,1,5", "--motor-window");
+  expect_usage_error(exe, "landing -q --motor-window 0.3,2", "--motor-window");
+  expect_usage_error(exe, "landing -q --motor-window 0.3,x,5", "--motor-window");
+  expect_usage_error(exe, "landing -q --motor-window 0,1,5", "covers t = 0");  // x0's motors spin at 1172.3 rad/s
+}
+
+TEST(PlanCli, BoundOnlyPrintsTheMinimumTimeLandingBoundWithoutSolving) {
+  // descent_bound.hpp, measured: 15.268 s with the incentive (the coupled impulse bound binds),
+  // 16.022 s without it (the vertical axis: within 0.5 m of the pad; at rest 17.039 s).
+  const CliRun on = run("landing --bound-only -q");
+  EXPECT_EQ(on.exit_code, 0) << on.out;
+  EXPECT_NE(on.out.find("bound: arrival >= 15.268 s"), std::string::npos) << on.out;
+  EXPECT_EQ(on.out.find("status:"), std::string::npos) << on.out;
+  const CliRun off = run("landing --bound-only -q --incentive off");
+  EXPECT_NE(off.out.find("bound: arrival >= 16.022 s, at rest (so tf) >= 17.039 s (vertical: at rest 17.039 s"), std::string::npos) << off.out;
 }
 
 #ifdef ECOFLIGHT_PLAN_CLIENT_EXE

@@ -267,6 +267,30 @@ TEST_F(TrajectoryServiceMp, MalformedLandingTakeoffInfeasible) {
               << " J)" << std::endl;
   }
 
+  // 3b. Multi-start over DDS (issue 13): the landing at N = 60 from every start; the client prints
+  //     each start the reply carries and marks the best. And a forced free fall: the window
+  //     travels in the request and the motors obey it in the reply's CSV.
+  {
+    const ClientRun c = client({"landing", "-N", "60", "--multi-start", "--request-id", "3101", "--timeout", "60", "-q"}, "client_multi", 90);
+    ASSERT_EQ(c.code, 0) << c.out << "\nservice:\n" << svc.log();
+    for (const char* start : {"start: coarse", "start: hover", "start: linear", "start: free_fall_forced", "start: free_fall ", "start: free_fall_mult"})
+      EXPECT_NE(c.out.find(start), std::string::npos) << start << " missing:\n" << c.out;
+    EXPECT_NE(c.out.find("<- best"), std::string::npos) << c.out;
+    EXPECT_NE(c.out.find("multi-start: best of 6 starts"), std::string::npos) << c.out;
+    const fs::path csv = dir_ / "free_fall.csv";
+    const ClientRun f = client({"landing", "-N", "60", "--free-fall", "--request-id", "3102", "--timeout", "60", "-q", "-o", csv.string()},
+                               "client_free_fall", 90);
+    ASSERT_EQ(f.code, 0) << f.out << "\nservice:\n" << svc.log();
+    const trajopt::Solution back = trajopt::read_csv(csv.string());
+    int inside = 0;
+    for (std::size_t k = 0; k < back.t_s.size(); ++k)
+      if (back.t_s[k] >= 0.3 && back.t_s[k] <= 2.0) {
+        ++inside;
+        EXPECT_LE(back.x[k].segment<4>(sx::W1).maxCoeff(), 5.0 + 1e-6) << "t = " << back.t_s[k];
+      }
+    EXPECT_GT(inside, 3);
+  }
+
   // 4. Take-off as printed (2.57 kg), tf = 22 s, N = 30: infeasible, with Ipopt's status as reason.
   //    Once as a DDS participant, once through the client (exit code 22).
   {

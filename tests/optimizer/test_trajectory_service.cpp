@@ -104,6 +104,12 @@ TEST(TrajectoryService, EveryBadRequestClassIsRejectedWithAReason) {
       {"NaN warm offset", [](ServiceRequest& r) { r.warm_start_offset_s = kNaN; }, "warm_start_offset_s must be finite and >= 0"},
       {"NaN wind", [](ServiceRequest& r) { r.wind_mps[1] = kNaN; }, "wind_mps[1] must be finite"},
       {"wind beyond 40 m/s", [](ServiceRequest& r) { r.wind_mps[0] = -41.0; }, "wind_mps[0] must be finite and within +-40 m/s, got -41"},
+      {"NaN motor window", [](ServiceRequest& r) { r.motor_windows = {{1.0, kNaN, 5.0}}; }, "motor_speed_windows[0] has a non-finite entry"},
+      {"motor window ends before it starts", [](ServiceRequest& r) { r.motor_windows = {{0.5, 0.5, 1.0}, {2.0, 1.0, 5.0}}; },
+       "motor_speed_windows[1]: needs 0 <= start_s <= end_s, got 2 .. 1"},
+      {"negative motor window bound", [](ServiceRequest& r) { r.motor_windows = {{1.0, 2.0, -1.0}}; }, "max_speed_radps must be >= 0"},
+      {"nine motor windows", [](ServiceRequest& r) { r.motor_windows.assign(9, MotorSpeedWindow{1.0, 2.0, 5.0}); },
+       "motor_speed_windows has 9 entries, at most 8"},
   };
   for (const auto& c : cases) {
     auto r = hop(42);
@@ -192,6 +198,52 @@ TEST(TrajectoryService, TheRequestsWindReachesTheDynamics) {
   EXPECT_GT(b.energy_J, a.energy_J);
   // Holding position at the end against the wind takes a pitch into it (theta > 0 pushes +x here).
   EXPECT_GT(b.states.back()[sx::THETA], a.states.back()[sx::THETA] + 0.005);
+}
+
+TEST(TrajectoryService, MotorWindowsAndMultiStartReachTheOptimizer) {
+  const TrajectoryService svc(quiet_config());
+  const double hover = Vehicle::from(default_config().params).d.hover_speed_radps;
+  // A window at 80 % of the hover speed over 2-2.5 s of the hop: every node there obeys it.
+  auto bounded = hop(3);
+  bounded.motor_windows = {{2.0, 2.5, 0.8 * hover}};
+  EXPECT_EQ(svc.problem_of(bounded).motor_windows.size(), 1u);
+  const ServiceReply a = svc.handle(hop(1)), b = svc.handle(bounded);
+  ASSERT_EQ(a.status, ReplyStatus::Ok) << a.reason;
+  ASSERT_EQ(b.status, ReplyStatus::Ok) << b.reason;
+  int inside = 0;
+  for (std::size_t k = 0; k < b.node_times_s.size(); ++k)
+    if (b.node_times_s[k] >= 2.0 && b.node_times_s[k] <= 2.5)
+      for (int i = sx::W1; i <= sx::W4; ++i) {
+        ++inside;
+        EXPECT_LE(b.states[k][static_cast<std::size_t>(i)], 0.8 * hover + 1e-6) << "t = " << b.node_times_s[k];
+      }
+  EXPECT_GT(inside, 0);
+  EXPECT_GT(b.energy_J, a.energy_J);
+  // A window over t = 0, where x0's motors hover, is the request's fault, and the reply says so.
+  auto at_start = hop(4);
+  at_start.motor_windows = {{0.0, 1.0, 0.5 * hover}};
+  const ServiceReply c = svc.handle(at_start);
+  EXPECT_EQ(c.status, ReplyStatus::InvalidRequest);
+  EXPECT_NE(c.reason.find("covers t = 0"), std::string::npos) << c.reason;
+  // Multi-start: the hop is no descent, so three starts; the reply is the best of them and says so.
+  auto multi = hop(5);
+  multi.multi_start = true;
+  const ServiceReply m = svc.handle(multi);
+  ASSERT_EQ(m.status, ReplyStatus::Ok) << m.reason;
+  ASSERT_EQ(m.starts.size(), 3u);
+  EXPECT_EQ(m.starts[0].name, "coarse");
+  ASSERT_GE(m.best_start, 0);
+  double lowest = 1e18;
+  int iterations = 0;
+  for (const StartOutcome& o : m.starts) {
+    if (o.success) lowest = std::min(lowest, o.energy_J);
+    iterations += o.iterations;
+  }
+  EXPECT_EQ(m.energy_J, lowest);
+  EXPECT_EQ(m.energy_J, m.starts[static_cast<std::size_t>(m.best_start)].energy_J);
+  EXPECT_EQ(static_cast<int>(m.iterations), iterations);
+  EXPECT_NE(m.reason.find("multi-start: best of 3 starts"), std::string::npos) << m.reason;
+  EXPECT_TRUE(svc.handle(hop(6)).starts.empty());
 }
 
 TEST(TrajectoryService, AWarmStartFromAKeptSolutionConvergesToTheColdOptimumInFewerIterations) {

@@ -8,19 +8,13 @@
 
 #include "ecoflight/config.hpp"
 #include "ecoflight/trajopt/trajectory_optimizer.hpp"
+#include "trajopt_cases.hpp"
 
 namespace ecoflight::trajopt {
 namespace {
 
-Vehicle vehicle_with_mass(double total_kg) {
-  Params p;
-  p.drone.body.mass_kg = total_kg - p.drone.battery.mass_kg - p.drone.payload.mass_kg;
-  return Vehicle::from(p);
-}
-const Vehicle kPaper = Vehicle::from(Params{});
+using namespace cases;
 const Vehicle kLight = vehicle_with_mass(1.631);  // 912.32 rad/s hovers it (issue 4, fact 2)
-
-OptimizerConfig config() { return default_config().optimizer; }
 
 double paper_relative_gap(double ours, double paper) { return (ours - paper) / paper; }
 
@@ -119,10 +113,12 @@ TEST(TrajoptTakeoff, Fig8LightDroneConvergesNearPaperEnergy) {
 
 TEST(TrajoptLanding, Fig9ConvergesArrivesAndRests) {
   // Fig. 9: paper 36.47 kJ, arrival ~16 s, ~2 s free fall, rest afterwards. Our local optimum is
-  // lower (issue 4 fact 6; measured 32.27 kJ, -11.5 %): asserted energy within [-15 %, +1 %] of
-  // the paper, arrival (within 0.5 m) before tf, and at rest (|v| < 0.05 m/s) from 1 s after
-  // arrival. The paper's 2 s free fall is not reproduced (the thrust never drops below 35 % of
-  // the weight; docs/results.md), so it is not asserted.
+  // lower (issue 4 fact 6; measured 32.27 kJ, -11.5 %; the multi-start's best is 32.22 kJ, in
+  // test_fig9_fidelity.cpp): asserted energy within [-15 %, +1 %] of the paper, arrival (within
+  // 0.5 m) before tf, and at rest (|v| < 0.05 m/s) from 1 s after arrival. The paper's 2 s free
+  // fall is not a local optimum of this model (forced, it costs 32.70 kJ, and released the solve
+  // leaves it: TrajoptMultiStart, TrajoptWindows), and its ~16 s arrival lies below the
+  // minimum-time bound without the incentive (TrajoptBound, docs/results.md).
   const TrajectoryOptimizer opt(kPaper, config());
   const Problem p = paper_landing(22.0, true);
   const Solution s = opt.solve(p);
@@ -166,8 +162,9 @@ TEST(TrajoptLanding, Fig10IncentiveMakesEnergyIndependentOfTf) {
   // tf in {20, 22, 25} s (measured at N = 500: 32.41, 32.27, 32.04 kJ), and at tf = 22 s the
   // incentive saves energy against the same tf without it. Not reproduced (see
   // docs/results.md): the paper's rise of the energy with tf without the incentive (with ground
-  // contact a drone that lands early rests on the ground; at tf = 25 s the two differ by
-  // < 3 %, either way depending on N), and feasibility at tf = 17-18 s; neither is asserted.
+  // contact a drone that lands early rests on the ground; the multi-start's best falls from
+  // 34.0 kJ at 22 s to 28.0 kJ at 30 s), and feasibility at tf = 17-18 s (no start converges
+  // there); neither is asserted.
   OptimizerConfig c = config();
   c.nodes = 200;
   const TrajectoryOptimizer opt(kPaper, c);

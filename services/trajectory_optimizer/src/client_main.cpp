@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   std::string config_file, out_csv;
   double timeout_s = 120.0, incentive_k = 0.0;
   std::uint64_t request_id = 0;
-  bool quiet = false;
+  bool quiet = false, multi_start = false;
   std::uint32_t retries = 0;
   double retry_backoff_s = 1.0;
   add_problem_flags(app, flags);
@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0u, 1000u));
   app.add_option("--retry-backoff", retry_backoff_s, "Seconds before the first retry, doubled for every further one (at most 30 s)")
       ->check(finite_at_least(0.0, false));
+  app.add_flag("--multi-start", multi_start, "Ask the service to solve from every start and keep the best (prints every start)");
   app.add_flag("-q,--quiet", quiet, "Print only the summary");
   try {
     app.parse(argc, argv);
@@ -192,6 +193,7 @@ int main(int argc, char** argv) {
         16);
     auto writer = participant.writer<ecoflight::TrajectoryRequestPubSubType>(edds::topic::kTrajectoryRequest, edds::QosClass::Command);
     ecoflight::TrajectoryRequest msg = to_msg(problem, settings.vehicle_id, request_id, mass, incentive_k);
+    msg.multi_start(multi_start);
     if (!quiet)
       std::printf("# request %llu: %s, tf = %g s, N = %d, incentive %s, mass %s, vehicle %u, domain %d\n",
                   static_cast<unsigned long long>(request_id), flags.mode.c_str(), flags.tf_s, problem.nodes, problem.landing_incentive ? "on" : "off",
@@ -301,6 +303,12 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(r.request_id), by_identity ? "request_id+sample_identity" : "request_id",
                 to_string(r.status), r.reason.c_str(), r.iterations, r.energy_J, r.solve_time_s, round_trip, attempt, resends, total,
                 r.node_times_s.size());
+    for (std::size_t i = 0; i < r.starts.size(); ++i) {
+      const trajopt::StartOutcome& o = r.starts[i];
+      std::printf("start: %-17s %-28s energy_J %.3f arrival_s %.3f iterations %d time_s %.3f%s%s\n", o.name.c_str(), o.status_text.c_str(),
+                  o.energy_J, o.arrival_s, o.iterations, o.solve_time_s, o.candidate ? "" : " (bounded problem)",
+                  static_cast<std::int32_t>(i) == r.best_start ? " <- best" : "");
+    }
     if (!out_csv.empty() && !r.node_times_s.empty()) {
       Config c = cfg;
       if (mass > 0.0) {

@@ -48,6 +48,10 @@ bool CollocationNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Num
       lo[sx::PHI] = lo[sx::THETA] = -tilt;
       hi[sx::PHI] = hi[sx::THETA] = tilt;
     }
+    const double t = k == N_ - 1 ? s_.problem.tf_s : k * h_;  // the ends exactly where validate() looks
+    for (const MotorSpeedWindow& w : s_.problem.motor_windows)
+      if (w.start_s <= t && t <= w.end_s)
+        for (int i = 0; i < 4; ++i) hi[sx::W1 + i] = std::min(hi[sx::W1 + i], w.max_speed_radps);
     if (k == 0)
       for (int i = 0; i < sx::kSize; ++i) lo[i] = hi[i] = s_.problem.x0[i];
     if (k == N_ - 1)

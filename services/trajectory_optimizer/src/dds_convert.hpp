@@ -4,6 +4,7 @@
 #include <ecoflight.h>
 #include <fastdds/rtps/common/SampleIdentity.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "ecoflight/trajopt/trajectory_service.hpp"
@@ -53,6 +54,8 @@ inline ServiceRequest from_msg(const ecoflight::TrajectoryRequest& m) {
   r.warm_start_offset_s = m.warm_start_offset_s();
   r.max_iterations = m.max_iterations();
   r.wind_mps = m.wind_mps();
+  for (const auto& w : m.motor_speed_windows()) r.motor_windows.push_back(MotorSpeedWindow{w.start_s(), w.end_s(), w.max_speed_radps()});
+  r.multi_start = m.multi_start();
   return r;
 }
 
@@ -76,6 +79,13 @@ inline ecoflight::TrajectoryRequest to_msg(const Problem& p, std::uint32_t vehic
   m.destination_m({d.x(), d.y(), d.z()});
   m.mass_override_kg(mass_override_kg);
   m.wind_mps({p.wind_mps.x(), p.wind_mps.y(), p.wind_mps.z()});
+  for (const MotorSpeedWindow& w : p.motor_windows) {
+    ecoflight::MotorSpeedWindow mw;
+    mw.start_s(w.start_s);
+    mw.end_s(w.end_s);
+    mw.max_speed_radps(w.max_speed_radps);
+    m.motor_speed_windows().push_back(mw);
+  }
   return m;
 }
 
@@ -96,6 +106,19 @@ inline ecoflight::TrajectoryReply to_msg(const ServiceReply& r) {
   m.node_times_s(r.node_times_s);
   m.states(r.states);
   m.controls(r.controls);
+  for (const StartOutcome& o : r.starts) {
+    ecoflight::StartOutcome mo;
+    mo.name(o.name.substr(0, 24));
+    mo.candidate(o.candidate);
+    mo.success(o.success);
+    mo.status(o.status_text.substr(0, 48));
+    mo.energy_J(o.energy_J);
+    mo.iterations(static_cast<std::uint32_t>(std::max(o.iterations, 0)));
+    mo.solve_time_s(o.solve_time_s);
+    mo.arrival_s(o.arrival_s);
+    m.starts().push_back(mo);
+  }
+  m.best_start(r.best_start);
   return m;
 }
 
@@ -113,6 +136,19 @@ inline ServiceReply from_msg(const ecoflight::TrajectoryReply& m) {
   r.node_times_s = m.node_times_s();
   r.states = m.states();
   r.controls = m.controls();
+  for (const auto& mo : m.starts()) {
+    StartOutcome o;
+    o.name = mo.name();
+    o.candidate = mo.candidate();
+    o.success = mo.success();
+    o.status_text = mo.status();
+    o.energy_J = mo.energy_J();
+    o.iterations = static_cast<int>(mo.iterations());
+    o.solve_time_s = mo.solve_time_s();
+    o.arrival_s = mo.arrival_s();
+    r.starts.push_back(o);
+  }
+  r.best_start = m.best_start();
   return r;
 }
 

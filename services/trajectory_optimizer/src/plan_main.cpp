@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   std::string config_file, out_csv, warm_csv;
   double warm_offset = 0.0, resolve_from = -1.0;
   int print_level = -1;
-  bool quiet = false, timing = false, check = false;
+  bool quiet = false, timing = false, check = false, multi_start = false, bound_only = false;
   std::string tilt, ipopt_opts, ipopt_warm_opts, guess, linear_solver;
   int coarse_nodes = -1;
   add_problem_flags(app, flags);
@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
                  "After solving, re-solve from the state this many seconds along the solution (to the same xf, "
                  "remaining horizon), warm-started from it with its multipliers, and report both")
       ->check(finite_at_least(0.0, true));
+  app.add_flag("--multi-start", multi_start,
+               "Solve from several starts (coarse, hover, linear, forced free fall then released, the --warm-start CSV) "
+               "and keep the best; prints every start");
+  app.add_flag("--bound-only", bound_only, "Print the minimum-time landing bound of the problem and exit without solving");
   app.add_flag("-q,--quiet", quiet, "No per-iteration progress");
   app.add_flag("--timing", timing, "Print Ipopt's timing statistics");
   app.add_flag("--check", check, "Integrate the controls through CVODE and report the differences");
@@ -110,7 +114,40 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
       };
     }
-    const Solution s = opt.solve(problem, warm, progress);
+    const bool landing = flags.mode == "landing" || problem.landing_incentive;
+    if (landing || bound_only) {
+      const LandingBound b = opt.landing_bound(problem);
+      std::printf("bound: arrival >= %.3f s, at rest (so tf) >= %.3f s (vertical: at rest %.3f s, within 0.5 m %.3f s, switch %.3f s at %.1f m, %.2f m/s; "
+                  "horizontal: within 0.5 m %.3f s, peak %.2f m/s; coupled: within 0.5 m %.3f s, at rest %.3f s; thrust margin %.3f m/s^2, k_d %.5f 1/m, incentive %s)\n",
+                  b.arrival_time_s(), b.rest_time_s(), b.vertical.rest_time_s, b.vertical.arrival_time_s, b.vertical.switch_time_s,
+                  b.vertical.switch_to_go_m, b.vertical.peak_speed_mps, b.horizontal.arrival_time_s, b.horizontal.peak_speed_mps,
+                  b.coupled_arrival_time_s, b.coupled_rest_time_s, b.thrust_margin_mps2, b.drag_per_m, problem.landing_incentive ? "relaxed" : "off");
+      if (bound_only) return exit_code::kOk;
+    }
+    Solution s;
+    if (multi_start) {
+      MultiStartResult ms = opt.solve_multi_start(problem, warm, quiet ? ProgressCallback{} : progress);
+      std::printf("%-17s %-28s %14s %10s %8s %9s\n", "start", "status", "energy_J", "arrival_s", "iter", "time_s");
+      for (std::size_t i = 0; i < ms.starts.size(); ++i) {
+        const StartOutcome& o = ms.starts[i];
+        std::printf("%-17s %-28s %14.3f %10.3f %8d %9.3f%s%s\n", o.name.c_str(), o.status_text.c_str(), o.energy_J, o.arrival_s,
+                    o.iterations, o.solve_time_s, o.candidate ? "" : "  (bounded problem)",
+                    static_cast<int>(i) == ms.best_index ? "  <- best" : "");
+      }
+      double lo = 0.0, hi = 0.0;
+      int n_ok = 0;
+      for (const StartOutcome& o : ms.starts)
+        if (o.candidate && o.success) {
+          lo = n_ok == 0 ? o.energy_J : std::min(lo, o.energy_J);
+          hi = n_ok == 0 ? o.energy_J : std::max(hi, o.energy_J);
+          ++n_ok;
+        }
+      std::printf("multi-start: %d of the candidate starts converged, energy %.3f .. %.3f J (spread %.2f %%), best %s\n", n_ok, lo, hi,
+                  n_ok > 0 ? 100.0 * (hi - lo) / lo : 0.0, ms.best_index >= 0 ? ms.starts[static_cast<std::size_t>(ms.best_index)].name.c_str() : "none");
+      s = std::move(ms.best);
+    } else {
+      s = opt.solve(problem, warm, progress);
+    }
     std::printf("status: %s\niterations: %d\nenergy_J: %.6f\nsolve_time_s: %.3f\nmax_defect: %.3e\n",
                 s.status_text.c_str(), s.iterations, s.energy_J, s.solve_time_s, s.max_defect);
     if (s.coarse_iterations > 0)
@@ -118,10 +155,7 @@ int main(int argc, char** argv) {
                   s.coarse_fallback ? " (failed)" : "", cfg.optimizer.coarse_nodes, s.coarse_iterations, s.coarse_solve_time_s,
                   flags.nodes > 0 ? flags.nodes : cfg.optimizer.nodes, s.coarse_fallback ? " cold" : "", s.iterations - s.coarse_iterations,
                   s.solve_time_s - s.coarse_solve_time_s);
-    if (flags.mode == "landing" || problem.landing_incentive) {
-      const Eigen::Vector3d dest(problem.xf[sx::X], problem.xf[sx::Y], problem.xf[sx::Z]);
-      std::printf("arrival_time_s (within 0.5 m): %.3f\n", arrival_time_s(s, dest, 0.5));
-    }
+    if (landing) std::printf("arrival_time_s (within 0.5 m): %.3f\n", arrival_time_s(s, destination_of(problem), 0.5));
     if (check && s.success) {
       const auto c = check_by_integration(s, opt.model(), opt.power(), opt.dynamics_options(problem));
       std::printf("check: cvode_energy_J %.6f (rel. diff %.3e), max position error %.4f m, final %.4f m, "

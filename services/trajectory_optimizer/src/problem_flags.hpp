@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@ struct ProblemFlags {
   double takeoff_motor_speed_radps = 912.32;
   std::string x0, xf;                       // custom: 16 comma-separated values each
   std::vector<double> wind_mps;             // steady wind the plan assumes, earth x y z [m/s] (empty: calm)
+  std::vector<std::string> motor_windows;   // "START,END,MAX" each [s, s, rad/s]
+  bool free_fall = false;                   // add kForcedFreeFall
 };
 
 /// A CLI11 check for a number flag: finite and >= lo (> lo when `strict`). A value outside is a
@@ -55,6 +58,36 @@ inline void add_problem_flags(CLI::App& app, ProblemFlags& f) {
   app.add_option("--wind", f.wind_mps, "Steady wind the plan assumes, earth frame: X,Y,Z [m/s] (default: calm air, the paper)")
       ->delimiter(',')
       ->expected(3);
+  app.add_option("--motor-window", f.motor_windows,
+                 "Bound all motor speeds on a time window: START,END,MAX [s,s,rad/s] (repeatable), e.g. 0.3,2,5 forces a free fall")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_flag("--free-fall", f.free_fall, "Force the paper's free fall: --motor-window 0.3,2,5");
+}
+
+/// "START,END,MAX" -> a window; false with `err` naming the flag on anything else.
+inline bool parse_motor_window(const std::string& text, MotorSpeedWindow& w, std::string& err) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) {
+    double d = 0.0;
+    if (!CLI::detail::lexical_cast(cell, d) || !std::isfinite(d)) {
+      err = "--motor-window '" + text + "': '" + cell + "' is not a finite number";
+      return false;
+    }
+    v.push_back(d);
+  }
+  if (v.size() != 3) {
+    err = "--motor-window '" + text + "': expected START,END,MAX";
+    return false;
+  }
+  w = MotorSpeedWindow{v[0], v[1], v[2]};
+  if (w.start_s < 0.0 || w.end_s < w.start_s || w.max_speed_radps < 0.0) {
+    err = "--motor-window '" + text + "': needs 0 <= START <= END and MAX >= 0";
+    return false;
+  }
+  return true;
 }
 
 /// The Problem the flags describe; false with `err` set on a usage error. nodes = flags.nodes,
@@ -95,6 +128,12 @@ inline bool make_problem(const ProblemFlags& f, int default_nodes, Problem& prob
       }
     problem.wind_mps = Eigen::Vector3d(f.wind_mps[0], f.wind_mps[1], f.wind_mps[2]);
   }
+  for (const std::string& text : f.motor_windows) {
+    MotorSpeedWindow w;
+    if (!parse_motor_window(text, w, err)) return false;
+    problem.motor_windows.push_back(w);
+  }
+  if (f.free_fall) problem.motor_windows.push_back(kForcedFreeFall);
   return true;
 }
 

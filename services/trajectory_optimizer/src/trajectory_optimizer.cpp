@@ -232,6 +232,22 @@ DynamicsOptions TrajectoryOptimizer::dynamics_options(const Problem& p) const {
   return o;
 }
 
+LandingBound TrajectoryOptimizer::landing_bound(const Problem& p) const {
+  const Eigen::Vector3d dest = destination_of(p);
+  LandingBoundInput in;
+  const Eigen::Vector3d d = dest - p.x0.segment<3>(sx::X);
+  const Eigen::Vector3d v = p.x0.segment<3>(sx::VX);
+  in.height_m = std::max(0.0, -d.z());
+  in.vertical_speed_mps = std::max(0.0, -v.z());
+  const Eigen::Vector2d dh(d.x(), d.y());
+  in.horizontal_distance_m = dh.norm();
+  in.horizontal_speed_mps = in.horizontal_distance_m > 0.0 ? std::max(0.0, v.head<2>().dot(dh) / dh.norm()) : 0.0;
+  in.max_tilt_rad = largest_total_tilt_rad(config_.tilt_constraint != "total_tilt", config_.max_tilt_rad);
+  in.incentive = p.landing_incentive;
+  in.incentive_decay_rate_pm2 = incentive_k_;
+  return landing_time_bound(model_, drag_of(config_.drag), max_speed_, in);
+}
+
 namespace {
 
 void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& c) {
@@ -260,6 +276,20 @@ void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& 
   };
   check(p.x0, "x0", false);
   check(p.xf, "xf", true);
+  for (std::size_t i = 0; i < p.motor_windows.size(); ++i) {
+    const MotorSpeedWindow& w = p.motor_windows[i];
+    const std::string name = "motor window " + std::to_string(i + 1);
+    if (!std::isfinite(w.start_s) || !std::isfinite(w.end_s) || !std::isfinite(w.max_speed_radps))
+      bad(name + ": start, end and bound must be finite");
+    if (w.start_s < 0.0 || w.end_s < w.start_s) bad(name + ": needs 0 <= start <= end");
+    if (w.max_speed_radps < 0.0) bad(name + ": the bound must be >= 0 rad/s");
+    for (int m = 0; m < 4; ++m) {
+      if (w.start_s <= 0.0 && p.x0[sx::W1 + m] > w.max_speed_radps)
+        bad(name + ": covers t = 0, where x0's motor speed is above its bound");
+      if (w.end_s >= p.tf_s && !std::isnan(p.xf[sx::W1 + m]) && p.xf[sx::W1 + m] > w.max_speed_radps)
+        bad(name + ": covers t = tf, where xf's motor speed is above its bound");
+    }
+  }
   if (p.landing_incentive && !p.destination_m.allFinite() &&
       (std::isnan(p.xf[sx::X]) || std::isnan(p.xf[sx::Y]) || std::isnan(p.xf[sx::Z])))
     bad("the landing incentive needs a fixed final position");
@@ -268,17 +298,22 @@ void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& 
 }  // namespace
 
 Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const {
-  const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
-  const int Nc = config_.coarse_nodes;
+  return solve_with(config_, problem, warm, progress);
+}
+
+Solution TrajectoryOptimizer::solve_with(const OptimizerConfig& cfg, const Problem& problem, const WarmStart& warm,
+                                         const ProgressCallback& progress) const {
+  const int N = problem.nodes > 0 ? problem.nodes : cfg.nodes;
+  const int Nc = cfg.coarse_nodes;
   if (Nc >= 3 && N > 2 * Nc && !warm.previous) {
-    validate(problem, N, max_speed_, config_);
+    validate(problem, N, max_speed_, cfg);
     Problem coarse = problem;
     coarse.nodes = Nc;
-    const Solution c = solve_once(coarse, {}, progress);
+    const Solution c = solve_once(cfg, coarse, {}, progress);
     double spent_s = c.solve_time_s;
     int spent_it = c.iterations;
     if (c.success) {
-      Solution fine = solve_once(problem, WarmStart{&c, 0.0, true, kCoarseStartMuInit}, progress);
+      Solution fine = solve_once(cfg, problem, WarmStart{&c, 0.0, true, kCoarseStartMuInit}, progress);
       fine.coarse_iterations = c.iterations;
       fine.coarse_solve_time_s = c.solve_time_s;
       fine.solve_time_s += c.solve_time_s;
@@ -289,7 +324,7 @@ Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& war
     }
     // The coarse problem failed (e.g. infeasible), or the fine one from it: solve the fine one
     // cold. The time and iterations spent before count in the result.
-    Solution cold = solve_once(problem, warm, progress);
+    Solution cold = solve_once(cfg, problem, warm, progress);
     cold.coarse_fallback = true;
     cold.coarse_iterations = spent_it;
     cold.coarse_solve_time_s = spent_s;
@@ -297,18 +332,19 @@ Solution TrajectoryOptimizer::solve(const Problem& problem, const WarmStart& war
     cold.iterations += spent_it;
     return cold;
   }
-  return solve_once(problem, warm, progress);
+  return solve_once(cfg, problem, warm, progress);
 }
 
-Solution TrajectoryOptimizer::solve_once(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const {
-  const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
-  validate(problem, N, max_speed_, config_);
-  NlpSetup s{model_, power_, dynamics_options(problem), config_, problem, N, max_speed_, hover_speed_, &warm, &progress};
+Solution TrajectoryOptimizer::solve_once(const OptimizerConfig& cfg, const Problem& problem, const WarmStart& warm,
+                                         const ProgressCallback& progress) const {
+  const int N = problem.nodes > 0 ? problem.nodes : cfg.nodes;
+  validate(problem, N, max_speed_, cfg);
+  NlpSetup s{model_, power_, dynamics_options(problem), cfg, problem, N, max_speed_, hover_speed_, &warm, &progress};
   Ipopt::SmartPtr<CollocationNlp> nlp = new CollocationNlp(s);
   const bool warm_mult = warm.previous && warm.multipliers && !warm.previous->lambda.empty();
-  auto app = make_app(config_, warm_mult, warm.mu_init);
+  auto app = make_app(cfg, warm_mult, warm.mu_init);
   std::filesystem::path timing_file;
-  if (config_.ipopt.print_timing_statistics) {
+  if (cfg.ipopt.print_timing_statistics) {
     timing_file = temp_file("timing");
     app->Options()->SetStringValue("output_file", timing_file.string());
     app->Options()->SetIntegerValue("file_print_level", 3);
@@ -332,6 +368,60 @@ Solution TrajectoryOptimizer::solve_once(const Problem& problem, const WarmStart
     r.timing_report = pos == std::string::npos ? text : text.substr(pos);
     std::filesystem::remove(timing_file);
   }
+  return r;
+}
+
+MultiStartResult TrajectoryOptimizer::solve_multi_start(const Problem& problem, const WarmStart& warm,
+                                                       const ProgressCallback& progress) const {
+  const int N = problem.nodes > 0 ? problem.nodes : config_.nodes;
+  validate(problem, N, max_speed_, config_);
+  const Eigen::Vector3d dest = destination_of(problem);
+  MultiStartResult r;
+  auto record = [&](const std::string& name, Solution s, bool candidate) {
+    StartOutcome o;
+    o.name = name;
+    o.candidate = candidate;
+    o.success = s.success;
+    o.status_text = s.status_text;
+    o.energy_J = s.energy_J;
+    o.iterations = s.iterations;
+    o.solve_time_s = s.solve_time_s;
+    if (dest.allFinite() && !s.t_s.empty()) o.arrival_s = arrival_time_s(s, dest, 0.5);
+    r.starts.push_back(o);
+    const bool better = candidate && s.success && (r.best_index < 0 || s.energy_J < r.best.energy_J);
+    if (better) r.best_index = static_cast<int>(r.starts.size()) - 1;
+    if (better || (r.best_index < 0 && r.starts.size() == 1)) r.best = std::move(s);
+  };
+  OptimizerConfig coarse = config_;
+  if (coarse.coarse_nodes < 3) coarse.coarse_nodes = 125;
+  record("coarse", solve_with(coarse, problem, {}, progress), true);
+  OptimizerConfig cold = config_;
+  cold.coarse_nodes = 0;
+  cold.initial_guess = "hover";
+  record("hover", solve_with(cold, problem, {}, progress), true);
+  cold.initial_guess = "linear";
+  record("linear", solve_with(cold, problem, {}, progress), true);
+  const bool descends = !std::isnan(problem.xf[sx::Z]) && problem.xf[sx::Z] < problem.x0[sx::Z] - 1.0;
+  if (descends && problem.tf_s > kForcedFreeFall.end_s) {
+    Problem forced = problem;
+    forced.motor_windows.push_back(kForcedFreeFall);
+    Solution f = solve_with(coarse, forced, {}, progress);
+    const bool ok = f.success;
+    // Released twice: the problem asked, started from the forced solution (1) primal only, (2)
+    // with its multipliers and the barrier at 1e-4. They find different optima (tf = 22 s: 32,224.9
+    // against 32,271.0 J; tf = 30 s without the incentive: 29,053.7 against 27,497.1 J), so both run.
+    Solution released, released_mult;
+    if (ok) {
+      released = solve_with(config_, problem, WarmStart{&f, 0.0, false}, progress);
+      released_mult = solve_with(config_, problem, WarmStart{&f, 0.0, true, kCoarseStartMuInit}, progress);
+    }
+    record("free_fall_forced", std::move(f), false);
+    if (ok) {
+      record("free_fall", std::move(released), true);
+      record("free_fall_mult", std::move(released_mult), true);
+    }
+  }
+  if (warm.previous) record("warm", solve_with(config_, problem, warm, progress), true);
   return r;
 }
 
@@ -446,6 +536,11 @@ double arrival_time_s(const Solution& s, const Eigen::Vector3d& destination, dou
     }
   }
   return std::numeric_limits<double>::quiet_NaN();
+}
+
+Eigen::Vector3d destination_of(const Problem& p) {
+  if (p.destination_m.allFinite()) return p.destination_m;
+  return Eigen::Vector3d(p.xf[sx::X], p.xf[sx::Y], p.xf[sx::Z]);
 }
 
 void keep_memory_between_solves() {

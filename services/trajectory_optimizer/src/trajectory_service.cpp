@@ -98,6 +98,26 @@ std::optional<std::string> TrajectoryService::validate(const ServiceRequest& r) 
     if (!std::isfinite(w) || std::abs(w) > kMaxAirspeed_mps)
       return "wind_mps[" + std::to_string(i) + "] must be finite and within +-" + num(kMaxAirspeed_mps) + " m/s, got " + num(w);
   }
+  if (r.motor_windows.size() > kMaxMotorWindows)
+    return "motor_speed_windows has " + std::to_string(r.motor_windows.size()) + " entries, at most " + std::to_string(kMaxMotorWindows);
+  for (std::size_t i = 0; i < r.motor_windows.size(); ++i) {
+    const MotorSpeedWindow& w = r.motor_windows[i];
+    const std::string name = "motor_speed_windows[" + std::to_string(i) + "]";
+    if (!std::isfinite(w.start_s) || !std::isfinite(w.end_s) || !std::isfinite(w.max_speed_radps))
+      return name + " has a non-finite entry";
+    if (w.start_s < 0.0 || w.end_s < w.start_s)
+      return name + ": needs 0 <= start_s <= end_s, got " + num(w.start_s) + " .. " + num(w.end_s);
+    if (w.max_speed_radps < 0.0) return name + ": max_speed_radps must be >= 0, got " + num(w.max_speed_radps);
+    for (int m = sx::W1; m <= sx::W4; ++m) {
+      const auto k = static_cast<std::size_t>(m);
+      if (w.start_s <= 0.0 && r.x0.size() == 16 && r.x0[k] > w.max_speed_radps)
+        return name + ": covers t = 0, where x0's motor speed " + kStateNames[m] + " = " + num(r.x0[k]) + " rad/s is above its bound " +
+               num(w.max_speed_radps);
+      if (w.end_s >= r.tf_s && r.xf.size() == 16 && r.xf_free.size() == 16 && !r.xf_free[k] && r.xf[k] > w.max_speed_radps)
+        return name + ": covers t = tf, where xf's motor speed " + kStateNames[m] + " = " + num(r.xf[k]) + " rad/s is above its bound " +
+               num(w.max_speed_radps);
+    }
+  }
   if (r.landing_incentive)
     for (int i = 0; i < 3; ++i)
       if (!std::isfinite(r.destination_m[static_cast<std::size_t>(i)]))
@@ -177,6 +197,7 @@ Problem TrajectoryService::problem_of(const ServiceRequest& r) const {
   p.landing_incentive = r.landing_incentive;
   if (r.landing_incentive) p.destination_m = Eigen::Vector3d(r.destination_m[0], r.destination_m[1], r.destination_m[2]);
   p.wind_mps = Eigen::Vector3d(r.wind_mps[0], r.wind_mps[1], r.wind_mps[2]);
+  p.motor_windows = r.motor_windows;
   return p;
 }
 
@@ -212,7 +233,23 @@ ServiceReply TrajectoryService::handle(const ServiceRequest& r, const std::funct
         start_note = " (warm start from request " + std::to_string(r.warm_start_request_id) + " not held: solved cold)";
       }
     }
-    Solution s = opt.solve(problem, warm, cb);
+    Solution s;
+    if (r.multi_start) {
+      MultiStartResult ms = opt.solve_multi_start(problem, warm, cb);
+      out.starts = ms.starts;
+      out.best_start = ms.best_index;
+      double time_s = 0.0;
+      int iterations = 0;
+      for (const StartOutcome& o : ms.starts) time_s += o.solve_time_s, iterations += o.iterations;
+      s = std::move(ms.best);
+      s.solve_time_s = time_s;  // the reply's time and iterations are those of all the starts
+      s.iterations = iterations;
+      start_note += ms.best_index >= 0 ? " (multi-start: best of " + std::to_string(ms.starts.size()) + " starts: " +
+                                             ms.starts[static_cast<std::size_t>(ms.best_index)].name + ")"
+                                       : " (multi-start: no start converged)";
+    } else {
+      s = opt.solve(problem, warm, cb);
+    }
     out.status = status_of(s);
     out.energy_J = s.energy_J;
     out.iterations = static_cast<std::uint32_t>(std::max(s.iterations, 0));

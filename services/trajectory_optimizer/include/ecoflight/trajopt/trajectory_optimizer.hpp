@@ -18,12 +18,22 @@
 #include <string>
 #include <vector>
 
+#include "ecoflight/descent_bound.hpp"
 #include "ecoflight/motor.hpp"
 #include "ecoflight/optimizer_config.hpp"
 #include "ecoflight/params.hpp"
 #include "ecoflight/quadrotor.hpp"
 
 namespace ecoflight::trajopt {
+
+/// An upper bound on all four motor speeds over a time window (issue 13): every node with
+/// start_s <= t_k <= end_s gets omega_i <= max_speed_radps. The paper's free fall is a window
+/// with a bound near zero.
+struct MotorSpeedWindow {
+  double start_s = 0.0;
+  double end_s = 0.0;
+  double max_speed_radps = 0.0;
+};
 
 /// One boundary-value problem.
 struct Problem {
@@ -37,7 +47,14 @@ struct Problem {
   /// Steady wind the dynamics assume (earth frame) [m/s]; drag acts on the air-relative velocity.
   /// Zero is the paper's calm air.
   Eigen::Vector3d wind_mps = Eigen::Vector3d::Zero();
+  /// Bounds on the motor speeds over time windows (none: the paper's 0 <= omega <= omega_max).
+  std::vector<MotorSpeedWindow> motor_windows;
 };
+
+/// The window multi-start forces for its free-fall start: motors at most 5 rad/s on 0.3-2.0 s
+/// (the paper's Fig. 9 shows them at zero for about 2 s; 0.3 s lets them spin down from x0's
+/// speed first). The free fall is requested explicitly as such a window.
+inline constexpr MotorSpeedWindow kForcedFreeFall{0.3, 2.0, 5.0};
 
 /// The paper's cases (eqs. 30-33), built for a vehicle. `takeoff_x0_motor_speed` defaults to the
 /// paper's printed 912.32 rad/s.
@@ -92,6 +109,24 @@ struct WarmStart {
                             // the warm start). The coarse start uses 1e-4: its point is not optimal on N nodes.
 };
 
+/// One start of a multi-start solve and where it ended.
+struct StartOutcome {
+  std::string name;            // coarse, hover, linear, free_fall_forced, free_fall, free_fall_mult, warm
+  bool candidate = true;       // a local optimum of the problem asked (free_fall_forced: of the bounded one)
+  bool success = false;
+  std::string status_text;
+  double energy_J = 0.0;
+  int iterations = 0;
+  double solve_time_s = 0.0;
+  double arrival_s = std::numeric_limits<double>::quiet_NaN();  // within 0.5 m of the destination (landings)
+};
+
+struct MultiStartResult {
+  Solution best;               // the lowest-energy successful candidate (or the first start's result if none)
+  int best_index = -1;         // into `starts`; -1: no start succeeded
+  std::vector<StartOutcome> starts;
+};
+
 class TrajectoryOptimizer {
  public:
   /// Throws ConfigError for an invalid `optimizer.ipopt.options` string.
@@ -103,6 +138,18 @@ class TrajectoryOptimizer {
   /// With optimizer.coarse_nodes > 0 (and no warm start given) the problem is first solved on
   /// that many nodes and the fine solve starts from it (primal and multipliers).
   Solution solve(const Problem& problem, const WarmStart& warm = {}, const ProgressCallback& progress = {}) const;
+
+  /// Solves `problem` from several starts and keeps the best local optimum (issue 13):
+  ///   coarse    the configured solve (a coarse start on optimizer.coarse_nodes, 125 if that is 0);
+  ///   hover     cold on N nodes, the hover guess;
+  ///   linear    cold on N nodes, motor speeds linear from x0 to xf;
+  ///   free_fall (descents only) the problem with kForcedFreeFall added (reported as
+  ///             free_fall_forced), then released: the same problem started from that solution,
+  ///             primal only (free_fall) and with its multipliers (free_fall_mult);
+  ///   warm      from `warm.previous`, when given.
+  /// Windows of the problem itself stay on in every start.
+  MultiStartResult solve_multi_start(const Problem& problem, const WarmStart& warm = {},
+                                     const ProgressCallback& progress = {}) const;
 
   /// Runs Ipopt's derivative checker (second order) at the initial guess and returns the number
   /// of entries it flags (parsed from its output); `report` receives the checker's output.
@@ -116,9 +163,16 @@ class TrajectoryOptimizer {
   double hover_speed() const { return hover_speed_; }
   /// The dynamics options the collocation uses for `problem` (drag, incentive, ground contact).
   DynamicsOptions dynamics_options(const Problem& problem) const;
+  /// The minimum-time bound (descent_bound.hpp) of `problem` for this drone, drag reading, tilt
+  /// bound and incentive: no solution of it arrives within 0.5 m of its destination earlier than
+  /// `arrival_time_s()`. Initial speeds away from the destination are dropped (that only lowers it).
+  LandingBound landing_bound(const Problem& problem) const;
 
  private:
-  Solution solve_once(const Problem& problem, const WarmStart& warm, const ProgressCallback& progress) const;
+  Solution solve_with(const OptimizerConfig& c, const Problem& problem, const WarmStart& warm,
+                      const ProgressCallback& progress) const;
+  Solution solve_once(const OptimizerConfig& c, const Problem& problem, const WarmStart& warm,
+                      const ProgressCallback& progress) const;
 
   QuadrotorModel model_;
   MotorPowerModel power_;
@@ -152,6 +206,9 @@ IndependentCheck check_by_integration(const Solution& s, const QuadrotorModel& m
 /// First time the position is within `radius_m` of `destination` (linear interpolation between
 /// nodes), or NaN if never.
 double arrival_time_s(const Solution& s, const Eigen::Vector3d& destination, double radius_m = 0.5);
+
+/// The destination a landing arrives at: the incentive's, else xf's position (NaN if free).
+Eigen::Vector3d destination_of(const Problem& p);
 
 /// Process-wide: keeps the memory of one solve for the next instead of returning it to the
 /// kernel and faulting it in again (glibc: no mmap below 32 MiB, no trim below 256 MiB). For a

@@ -49,6 +49,8 @@ struct ServiceRequest {
   double warm_start_offset_s = 0.0;       // [s] >= 0
   std::uint32_t max_iterations = 0;       // 0: optimizer.ipopt.max_iter; else min(it, this)
   std::array<double, 3> wind_mps{};       // steady wind the plan assumes, earth frame [m/s]
+  std::vector<MotorSpeedWindow> motor_windows;  // at most kMaxMotorWindows (the IDL's bound)
+  bool multi_start = false;               // TrajectoryOptimizer::solve_multi_start, keep the best
 };
 
 /// = IDL TrajectoryStatus (same order; new values go last). InvalidRequest is the request's fault,
@@ -72,6 +74,8 @@ struct ServiceReply {
   std::vector<double> node_times_s;
   std::vector<std::array<double, 16>> states;
   std::vector<std::array<double, 4>> controls;
+  std::vector<StartOutcome> starts;  // multi-start: every start (empty otherwise)
+  std::int32_t best_start = -1;      // index into starts of the solution returned
 };
 
 /// Progress of the request being solved (one Ipopt iteration).
@@ -88,6 +92,7 @@ class TrajectoryService {
  public:
   static constexpr std::int64_t kMinNodes = 3;
   static constexpr std::int64_t kMaxNodes = 20000;
+  static constexpr std::size_t kMaxMotorWindows = 8;  // IDL: sequence<MotorSpeedWindow, 8>
 
   /// `config`: vehicle parameters and the optimizer section (every request starts from them).
   /// Throws ConfigError if the optimizer section is invalid.
