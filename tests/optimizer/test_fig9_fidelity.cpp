@@ -188,6 +188,13 @@ TEST(TrajoptBound, AHorizonBelowTheRestBoundIsNeverReportedSolved) {
   const MultiStartResult r = opt.solve_multi_start(paper_landing(rest - 0.3, true));
   for (const StartOutcome& o : r.starts) EXPECT_FALSE(o.success) << o.name << " " << o.status_text;
   EXPECT_EQ(r.best_index, -1);
+  // A pad off the earth axes keeps only the vertical axis and the vertical part of the coupled bound.
+  Problem diagonal = paper_landing(22.0, true);
+  diagonal.xf[sx::Y] = 150.0;
+  const LandingBound d = opt.landing_bound(diagonal);
+  EXPECT_EQ(d.horizontal.arrival_time_s, 0.0);
+  EXPECT_LE(d.arrival_time_s(), opt.landing_bound(paper_landing(22.0, true)).arrival_time_s());
+  EXPECT_GE(d.arrival_time_s(), d.vertical.arrival_time_s);
 }
 
 }  // namespace

@@ -26,7 +26,8 @@
 //         with f(z) = tanh(k z^2 / 2) the smallest incentive factor at height z (|dp| >= z);
 //         f = 1 without the incentive. Ground contact only ever pulls down while the net
 //         acceleration is upward and cancels a downward one, so leaving it out keeps a bound.
-// Horizontal axis (distance d, initial speed v0 towards the pad, to rest):
+// Horizontal axis (distance d, initial speed v0 towards the pad, to rest; the drag is per earth
+// axis, so this is the model's drag for a pad along x or y, as in the paper):
 //   go/stop: a = +-4 k_b omega_max^2 / m sin(tilt) -+ k_d v^2, tilt the largest total tilt
 //         (pi/10 for the total-tilt bound, acos(cos^2(pi/10)) for the Euler box).
 // Coupled (impulse) bound: the axes share one thrust vector, whose horizontal part is at most

@@ -240,7 +240,11 @@ LandingBound TrajectoryOptimizer::landing_bound(const Problem& p) const {
   in.height_m = std::max(0.0, -d.z());
   in.vertical_speed_mps = std::max(0.0, -v.z());
   const Eigen::Vector2d dh(d.x(), d.y());
-  in.horizontal_distance_m = dh.norm();
+  // The drag is per earth axis (v_x |v_x|, v_y |v_y|): along x or y it is the 1-D drag of the
+  // bound; along a diagonal it is not, and the horizontal axis is left out (the bound stays valid,
+  // only weaker). The paper's landings run along x.
+  const bool along_an_axis = std::abs(dh.x()) <= 1e-9 * dh.norm() || std::abs(dh.y()) <= 1e-9 * dh.norm();
+  in.horizontal_distance_m = along_an_axis ? dh.norm() : 0.0;
   in.horizontal_speed_mps = in.horizontal_distance_m > 0.0 ? std::max(0.0, v.head<2>().dot(dh) / dh.norm()) : 0.0;
   in.max_tilt_rad = largest_total_tilt_rad(config_.tilt_constraint != "total_tilt", config_.max_tilt_rad);
   in.incentive = p.landing_incentive;

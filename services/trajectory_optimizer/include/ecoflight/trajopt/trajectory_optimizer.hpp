@@ -165,7 +165,9 @@ class TrajectoryOptimizer {
   DynamicsOptions dynamics_options(const Problem& problem) const;
   /// The minimum-time bound (descent_bound.hpp) of `problem` for this drone, drag reading, tilt
   /// bound and incentive: no solution of it arrives within 0.5 m of its destination earlier than
-  /// `arrival_time_s()`. Initial speeds away from the destination are dropped (that only lowers it).
+  /// `arrival_time_s()`. Initial speeds away from the destination are dropped (that only lowers it);
+  /// so is the horizontal axis when the destination is not along an earth axis from x0 (the drag is
+  /// per axis).
   LandingBound landing_bound(const Problem& problem) const;
 
  private:
