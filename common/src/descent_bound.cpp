@@ -90,13 +90,6 @@ double closed_form_descent_time_s(double h, double g, double a_max, double k) {
   return std::atanh(v * std::sqrt(k / g)) / std::sqrt(g * k) + std::atan(v * std::sqrt(k / A)) / std::sqrt(A * k);
 }
 
-double drag_per_m(const QuadrotorModel& m, BodyDrag drag) {
-  double area = 0.0;
-  if (drag == BodyDrag::Body) area = m.body_drag_area_m2;
-  if (drag == BodyDrag::AllSections) area = m.all_drag_area_m2;
-  return 0.5 * area * m.air_density_kgpm3 / m.mass_kg;
-}
-
 double largest_total_tilt_rad(bool euler_box, double max_tilt_rad) {
   return euler_box ? std::acos(std::cos(max_tilt_rad) * std::cos(max_tilt_rad)) : max_tilt_rad;
 }

@@ -18,13 +18,6 @@
 namespace {
 using namespace ecoflight;
 
-// plant.drag_model as the plant reads it (its schema admits these three).
-BodyDrag body_drag_of(const std::string& s) {
-  if (s == "all_sections") return BodyDrag::AllSections;
-  if (s == "none") return BodyDrag::None;
-  return BodyDrag::Body;
-}
-
 /// The plant in steady level flight at one airspeed: level_flight_trim (thrust balances weight and
 /// drag, four equal motors), its motor speed and eq. (28) power (four motors at zero acceleration,
 /// plus avionics power, as the energy monitor's total).
@@ -37,7 +30,7 @@ class PlantCruise {
  public:
   PlantCruise(const Vehicle& v, const Config& c)
       : model_(QuadrotorModel::from(v)),
-        drag_(body_drag_of(c.cosim.plant.drag_model)),
+        drag_(body_drag_from_name(c.cosim.plant.drag_model)),
         power_(MotorPowerModel::from(v)),
         avionics_W_(v.p.energy.avionics_power_W),
         omega_max_radps_(v.p.motor.max_speed_radps) {}

@@ -30,12 +30,6 @@ std::string num(double v, int precision = 4) {
 }
 
 long plan_nodes_of(const Config& c) { return c.mission.plan_nodes > 0 ? c.mission.plan_nodes : c.optimizer.nodes; }
-
-BodyDrag drag_of(const std::string& s) {
-  if (s == "all_sections") return BodyDrag::AllSections;
-  if (s == "none") return BodyDrag::None;
-  return BodyDrag::Body;
-}
 }  // namespace
 
 const char* to_string(Phase p) {
@@ -515,7 +509,7 @@ PlanRequest MissionCore::prediction_request() {
   const auto opt = epm_minimum(vehicle_, downwash_from_string(cfg_.cosim.energy_monitor.downwash));
   const double s0 = route_length_ - m.landing_distance_m;
   const Eigen::Vector3d p(m.origin_x_m + ux_ * s0, m.origin_y_m + uy_ * s0, m.cruise_altitude_m);
-  const QuadState<double> x = level_flight_trim(model_, drag_of(cfg_.cosim.plant.drag_model), opt.airspeed_mps, heading_, p,
+  const QuadState<double> x = level_flight_trim(model_, body_drag_from_name(cfg_.cosim.plant.drag_model), opt.airspeed_mps, heading_, p,
                                                 Eigen::Vector3d::Zero());
   Search sr{};
   sr.purpose = Purpose::Prediction;

@@ -32,15 +32,6 @@ const char* to_string(PlantMode m) {
   return "?";
 }
 
-namespace {
-BodyDrag drag_from_string(const std::string& s) {
-  if (s == "body") return BodyDrag::Body;
-  if (s == "all_sections") return BodyDrag::AllSections;
-  if (s == "none") return BodyDrag::None;
-  throw std::invalid_argument("unknown drag model '" + s + "'");
-}
-}  // namespace
-
 PlantCore::PlantCore(const Vehicle& vehicle, const CosimConfig& cfg)
     : vehicle_(vehicle),
       cfg_(cfg.plant),
@@ -50,7 +41,7 @@ PlantCore::PlantCore(const Vehicle& vehicle, const CosimConfig& cfg)
       wind_(cfg.plant.wind),
       command_timeout_ns_(s_to_ns(cfg.plant.command_timeout_s)),
       command_loss_descent_ns_(s_to_ns(cfg.plant.command_loss_descent_s)) {
-  dyn_.drag = drag_from_string(cfg_.drag_model);
+  dyn_.drag = body_drag_from_name(cfg_.drag_model);
   dyn_.wind_mps = wind_.at(0.0);
   dyn_.ground_contact = cfg_.ground_contact;
   IntegratorTolerances tol;

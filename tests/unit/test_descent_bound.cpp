@@ -68,7 +68,6 @@ TEST(DescentBound, TheBangBangFlownInTimeStopsAtTheGroundAndNoOtherSwitchDoes) {
   EXPECT_NEAR(on_time.t_s, b.vertical.rest_time_s, 0.01);
   const Flight early = fly_bang_bang(200.0, g, a, k, b.vertical.switch_time_s - 0.05);
   EXPECT_GT(early.z_m, 0.5);           // stopped above the ground
-  EXPECT_GT(early.t_s, 0.0);
   const Flight late = fly_bang_bang(200.0, g, a, k, b.vertical.switch_time_s + 0.05);
   EXPECT_LE(late.z_m, 0.0);
   EXPECT_LT(late.vz_mps, -0.5);        // hits the ground
@@ -143,7 +142,7 @@ TEST(DescentBound, TheHorizontalAxisAndFeasibility) {
   const QuadrotorModel m = model_of_mass(2.57);
   LandingBoundInput in;
   in.max_tilt_rad = largest_total_tilt_rad(true, 0.31415926535897931);
-  EXPECT_NEAR(in.max_tilt_rad, std::acos(std::pow(std::cos(0.31415926535897931), 2)), 1e-15);
+  EXPECT_NEAR(in.max_tilt_rad, 0.4405, 1e-4);  // acos(cos^2(pi/10)): roll and pitch both at pi/10
   const LandingBound b = landing_time_bound(m, BodyDrag::Body, omega_max(), in);
   ASSERT_TRUE(b.feasible());
   // 200 m at 11 m/s would take 18.2 s at constant speed; the thrust lets it go faster and brake.

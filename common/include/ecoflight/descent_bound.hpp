@@ -114,9 +114,6 @@ struct LandingBound {
   bool feasible() const { return vertical.feasible && horizontal.feasible; }
 };
 
-/// Drag per mass of a drag reading [1/m].
-double drag_per_m(const QuadrotorModel& m, BodyDrag drag);
-
 LandingBound landing_time_bound(const QuadrotorModel& m, BodyDrag drag, double max_motor_speed_radps,
                                 const LandingBoundInput& in);
 

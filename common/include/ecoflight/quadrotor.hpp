@@ -11,6 +11,8 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "ecoflight/params.hpp"
 
@@ -34,6 +36,15 @@ enum class BodyDrag {
   AllSections,  // sum_k C_Dk A_k, consistent with the cruise model
   None,
 };
+
+/// The drag reading a config names (plant.drag_model, optimizer.drag: body, all_sections, none;
+/// their schema admits nothing else). Throws std::invalid_argument for any other name.
+inline BodyDrag body_drag_from_name(const std::string& name) {
+  if (name == "body") return BodyDrag::Body;
+  if (name == "all_sections") return BodyDrag::AllSections;
+  if (name == "none") return BodyDrag::None;
+  throw std::invalid_argument("unknown drag model '" + name + "'");
+}
 
 /// Everything eqs. (12)-(27) need, precomputed from a Vehicle.
 struct QuadrotorModel {
@@ -64,6 +75,15 @@ struct QuadrotorModel {
                           v.p.environment.air_density_kgpm3};
   }
 };
+
+/// Drag per unit mass of a drag reading, k_d = C_D A rho / (2 m) [1/m]: eqs. (15)-(17) are
+/// x'' = ... - k_d u |u| per axis (u the air-relative velocity).
+inline double drag_per_m(const QuadrotorModel& m, BodyDrag drag) {
+  double area = 0.0;
+  if (drag == BodyDrag::Body) area = m.body_drag_area_m2;
+  if (drag == BodyDrag::AllSections) area = m.all_drag_area_m2;
+  return 0.5 * area * m.air_density_kgpm3 / m.mass_kg;
+}
 
 /// Options of the dynamics that are not vehicle parameters.
 struct DynamicsOptions {
@@ -141,10 +161,7 @@ void quadrotor_rhs(const S* x, const S* u, const QuadrotorModel& m, const Dynami
 
   const S cphi = cos(phi), sphi = sin(phi), cth = cos(theta), sth = sin(theta), cpsi = cos(psi), spsi = sin(psi);
 
-  double drag_area = 0.0;
-  if (o.drag == BodyDrag::Body) drag_area = m.body_drag_area_m2;
-  if (o.drag == BodyDrag::AllSections) drag_area = m.all_drag_area_m2;
-  const double kd = 0.5 * drag_area * m.air_density_kgpm3 / m.mass_kg;  // 1/m
+  const double kd = drag_per_m(m, o.drag);  // 1/m
   const S ux = x[sx::VX] - o.wind_mps.x();
   const S uy = x[sx::VY] - o.wind_mps.y();
   const S uz = x[sx::VZ] - o.wind_mps.z();
@@ -190,10 +207,7 @@ QuadState<S> quadrotor_dynamics(const QuadState<S>& x, const QuadInput<S>& u, co
 
 /// Drag deceleration of eqs. (15)-(17) at air-relative velocity u [m/s^2] (per axis, u |u| form).
 inline Eigen::Vector3d drag_deceleration(const QuadrotorModel& m, BodyDrag drag, const Eigen::Vector3d& u) {
-  double area = 0.0;
-  if (drag == BodyDrag::Body) area = m.body_drag_area_m2;
-  if (drag == BodyDrag::AllSections) area = m.all_drag_area_m2;
-  const double kd = 0.5 * area * m.air_density_kgpm3 / m.mass_kg;
+  const double kd = drag_per_m(m, drag);
   return Eigen::Vector3d(kd * u.x() * std::abs(u.x()), kd * u.y() * std::abs(u.y()), kd * u.z() * std::abs(u.z()));
 }
 

@@ -11,12 +11,6 @@ constexpr int kU = sx::kSize;  // local index of a1
 constexpr int kW[4] = {sx::W1, sx::W2, sx::W3, sx::W4};
 constexpr double kSigma[4] = {1.0, -1.0, 1.0, -1.0};  // signs in w_bar and the yaw torque
 
-double drag_area(const QuadrotorModel& m, const DynamicsOptions& o) {
-  if (o.drag == BodyDrag::Body) return m.body_drag_area_m2;
-  if (o.drag == BodyDrag::AllSections) return m.all_drag_area_m2;
-  return 0.0;
-}
-
 double sgn(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
 
 /// Quintic ground-support weight and its first two derivatives (see ground_support_weight).
@@ -82,7 +76,7 @@ Common common(const double* v, const QuadrotorModel& m, const DynamicsOptions& o
   c.Cpp = -c.C;
   c.Cpt = sf * st;
   c.Ctt = -c.C;
-  c.kd = 0.5 * drag_area(m, o) * m.air_density_kgpm3 / m.mass_kg;
+  c.kd = drag_per_m(m, o.drag);
   c.ux = v[sx::VX] - o.wind_mps.x();
   c.uy = v[sx::VY] - o.wind_mps.y();
   c.uz = v[sx::VZ] - o.wind_mps.z();

@@ -125,12 +125,6 @@ std::string slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
-BodyDrag drag_of(const std::string& s) {
-  if (s == "all_sections") return BodyDrag::AllSections;
-  if (s == "none") return BodyDrag::None;
-  return BodyDrag::Body;
-}
-
 /// `warm`: the starting point is a previous solution with its multipliers. Ipopt's defaults
 /// would push it 1e-2 into the interior and restart the barrier at mu = 0.1, undoing the warm
 /// start, so keep it where it is and start with a small barrier parameter (the config's
@@ -221,7 +215,7 @@ TrajectoryOptimizer::TrajectoryOptimizer(const Vehicle& vehicle, const Optimizer
 
 DynamicsOptions TrajectoryOptimizer::dynamics_options(const Problem& p) const {
   DynamicsOptions o;
-  o.drag = drag_of(config_.drag);
+  o.drag = body_drag_from_name(config_.drag);
   o.ground_contact = config_.ground_contact;
   o.ground_contact_height_m = config_.ground_contact_height_m;
   o.ground_force_smoothing_mps2 = config_.ground_force_smoothing_mps2;
@@ -249,7 +243,7 @@ LandingBound TrajectoryOptimizer::landing_bound(const Problem& p) const {
   in.max_tilt_rad = largest_total_tilt_rad(config_.tilt_constraint != "total_tilt", config_.max_tilt_rad);
   in.incentive = p.landing_incentive;
   in.incentive_decay_rate_pm2 = incentive_k_;
-  return landing_time_bound(model_, drag_of(config_.drag), max_speed_, in);
+  return landing_time_bound(model_, body_drag_from_name(config_.drag), max_speed_, in);
 }
 
 namespace {
