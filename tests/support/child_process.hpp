@@ -124,4 +124,19 @@ class Process {
   std::optional<int> code_;
 };
 
+/// Stops a supervisor (ecoflight-launch) with SIGTERM when the scope ends, so that it tears down
+/// its own children (SIGINT, SIGTERM, SIGKILL over 10 s). The Process's destructor sends SIGKILL,
+/// which would leave the services it started running as orphans after a failed assertion.
+struct TerminateOnExit {
+  Process& process;
+  double grace_s;
+  explicit TerminateOnExit(Process& p, double grace = 20) : process(p), grace_s(grace) {}
+  TerminateOnExit(const TerminateOnExit&) = delete;
+  TerminateOnExit& operator=(const TerminateOnExit&) = delete;
+  ~TerminateOnExit() {
+    process.signal(SIGTERM);
+    process.wait_for(grace_s);
+  }
+};
+
 }  // namespace ecoflight::test_support

@@ -22,6 +22,7 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Child = ecoflight::test_support::Process;
+using ecoflight::test_support::TerminateOnExit;
 using ecoflight::test_support::read_file;
 using ecoflight::test_support::tail;
 using Clock = std::chrono::steady_clock;
@@ -81,7 +82,7 @@ class ToolsMp : public ::testing::Test {
   /// ecoflight-foxglove-bridge on a free port, up; returns the port (0 after a failure).
   int start_bridge(std::unique_ptr<Child>& bridge, const std::vector<std::string>& args);
   /// Waits until a bridge (started by anyone) is up; its port, from its heartbeat (0 after a failure).
-  int running_bridge_port();
+  int running_bridge_port(const fs::path& bridge_log);
   /// Waits on the services' heartbeats (DDS): every named one up.
   void wait_up(const std::string& services) {
     const ToolRun r = tool(ECOFLIGHT_STATUS_BIN, {"--wait", services, "--timeout", "30", "-q"}, "status_wait", 40);
@@ -370,16 +371,27 @@ int ToolsMp::start_bridge(std::unique_ptr<Child>& bridge, const std::vector<std:
   std::vector<std::string> argv{ECOFLIGHT_BRIDGE_BIN, "--port", "0"};
   argv.insert(argv.end(), args.begin(), args.end());
   bridge = std::make_unique<Child>("foxglove_bridge", argv, env_, dir_ / "foxglove_bridge.log");
-  return running_bridge_port();
+  return running_bridge_port(dir_ / "foxglove_bridge.log");
 }
 
-int ToolsMp::running_bridge_port() {
+int ToolsMp::running_bridge_port(const fs::path& bridge_log) {
   wait_up("foxglove_bridge");
   if (HasFatalFailure()) return 0;
-  const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"status", "--count", "30", "--timeout", "10"}, "echo_bridge_status", 20);
-  const int port = bridge_port_of(e.out);
-  EXPECT_GT(port, 0) << "no RUNNING heartbeat of the bridge with its port:\n" << e.out << e.err;
-  return port;
+  // ecoflight-status has seen the bridge RUNNING; its port is in that heartbeat. Each echo is a
+  // new participant, and under load Fast DDS 2.9 now and then leaves one of its endpoints
+  // unmatched with some writers for longer than a round (CI, stop 21: the echo heard two of the
+  // five services for 15 s, never the bridge). So, like ecoflight-launch's readiness probe, it
+  // probes in rounds, each a new participant; a bridge that is really gone fails every round.
+  std::string heard;
+  for (int round = 1; round <= 4; ++round) {
+    const ToolRun e = tool(ECOFLIGHT_ECHO_BIN, {"status", "--count", "30", "--timeout", "10"}, "echo_bridge_status_" + std::to_string(round), 20);
+    if (const int port = bridge_port_of(e.out); port > 0) return port;
+    heard += "round " + std::to_string(round) + " (exit " + std::to_string(e.code) + "):\n" + tail(e.out, 1500) + e.err;
+    std::cout << "bridge port: echo round " << round << " heard no RUNNING heartbeat of the bridge; probing again" << std::endl;
+  }
+  ADD_FAILURE() << "no RUNNING heartbeat of the bridge with its port in 4 rounds:\n" << heard << "\nthe bridge's log (" << bridge_log
+                << "):\n" << tail(read_file(bridge_log));
+  return 0;
 }
 
 TEST_F(ToolsMp, TheOfficialFoxgloveClientDecodesPlantAndEnergyStatesFromTheBridge) {
@@ -434,7 +446,8 @@ TEST_F(ToolsMp, TheDashboardDrawsTheWholeMissionLiveInHeadlessChromium) {
   std::vector<std::string> argv{ECOFLIGHT_LAUNCH_BIN, "-b", ECOFLIGHT_BUILD_ROOT, "-o", (dir_ / "launch").string(), "--bridge", "0",
                                 "--bridge-linger", "3", "--bridge-wait-viewer", "90"};
   Child launch("launch", argv, env_, dir_ / "launch.log");
-  const int port = running_bridge_port();
+  const TerminateOnExit stop_launch{launch};
+  const int port = running_bridge_port(dir_ / "launch" / "logs" / "foxglove_bridge.log");
   ASSERT_GT(port, 0) << tail(launch.log());
   const fs::path shot = dir_ / "dashboard.png";
   Child page("dashboard",
@@ -491,6 +504,7 @@ TEST_F(ToolsMp, ACycloneReaderGetsEveryTopicOfTheWholeMission) {
               dir_ / "cyclone_watch.out", dir_ / "cyclone_watch.err");  // 4 = MISSION_LANDED
   Child launch("launch", {ECOFLIGHT_LAUNCH_BIN, "-c", cfg.string(), "-b", ECOFLIGHT_BUILD_ROOT, "-o", (dir_ / "launch").string(), "--record"},
                env_, dir_ / "launch.log");
+  const TerminateOnExit stop_launch{launch};
   const auto wc = watch.wait_for(180);
   watch.kill_and_reap();
   EXPECT_EQ(wc.value_or(-1), 0) << watch.log() << watch.err_log() << "\nlaunch:\n" << tail(launch.log());

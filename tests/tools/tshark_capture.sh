@@ -18,17 +18,20 @@ prefix="tshark$$/"
 # RTPS ports of this domain: 7400 + 250 * domain + [0, 250) (discovery and user, multicast and unicast).
 lo=$((7400 + 250 * domain))
 hi=$((lo + 249))
-tshark -i lo -f "udp portrange $lo-$hi" -w "$out/run.pcapng" > "$out/tshark.out" 2> "$out/tshark.err" &
+# -B 64: a 64 MiB kernel buffer (the default 2 MiB can overflow while a loaded machine schedules
+# dumpcap late: the lockstep cruise sends some 17,000 packets in 0.6 s here).
+tshark -i lo -B 64 -f "udp portrange $lo-$hi" -w "$out/run.pcapng" > "$out/tshark.out" 2> "$out/tshark.err" &
 tpid=$!
 cleanup() { kill "$tpid" 2>/dev/null || true; }
 trap cleanup EXIT
-# Synchronise on tshark itself: it says when the capture is running.
+# Synchronise on tshark itself: it says when the capture is running ("Capturing on", then, from
+# dumpcap, "Capture started").
 for _ in $(seq 200); do
-  grep -q "Capturing on" "$out/tshark.err" 2>/dev/null && break
+  grep -q "Capture started" "$out/tshark.err" 2>/dev/null && break
   kill -0 "$tpid" 2>/dev/null || { echo "tshark_capture: tshark exited:"; cat "$out/tshark.err"; exit 1; }
   sleep 0.05
 done
-grep -q "Capturing on" "$out/tshark.err" || { echo "tshark_capture: no capture within 10 s:"; cat "$out/tshark.err"; exit 1; }
+grep -q "Capture started" "$out/tshark.err" || { echo "tshark_capture: no capture within 10 s:"; cat "$out/tshark.err"; exit 1; }
 
 ECOFLIGHT_DOMAIN_ID=$domain ECOFLIGHT_TOPIC_PREFIX=$prefix FASTRTPS_DEFAULT_PROFILES_FILE=$ROOT/deploy/containers/fastdds-udp.xml \
   timeout 120 "$ROOT/scripts/cruise.sh" 5 "$out/run" "$BUILD" > "$out/cruise.out" 2>&1 ||
@@ -65,4 +68,15 @@ status=$(count status)
 [ -n "$status" ] && [ "$status" -ge 3 ] || { echo "FAIL: ${status:-0} ServiceStatus DATA submessages"; fail=1; }
 frames=$(tshark -r "$out/run.pcapng" -Y rtps 2>/dev/null | wc -l)
 echo "capture: $frames RTPS frames, $(stat -c %s "$out/run.pcapng") bytes, $(wc -l < "$out/announced_topics.txt") topics announced; $out"
+if [ $fail -ne 0 ]; then
+  # Enough to tell a capture that lost packets from a run that did not send them.
+  echo "--- tshark's stderr (packets captured, any dropped):"
+  grep -v "This could be dangerous" "$out/tshark.err" | tail -5
+  echo "--- topics announced:"
+  cat "$out/announced_topics.txt"
+  echo "--- DATA submessages per topic:"
+  cat "$out/data_per_topic.txt"
+  echo "--- the cruise's output:"
+  tail -15 "$out/cruise.out"
+fi
 exit $fail
