@@ -20,7 +20,10 @@ lo=$((7400 + 250 * domain))
 hi=$((lo + 249))
 # -B 64: a 64 MiB kernel buffer (the default 2 MiB can overflow while a loaded machine schedules
 # dumpcap late: the lockstep cruise sends some 17,000 packets in 0.6 s here).
-tshark -i lo -B 64 -f "udp portrange $lo-$hi" -w "$out/run.pcapng" > "$out/tshark.out" 2> "$out/tshark.err" &
+# -l -P -T fields -e udp.dstport: each packet's destination port on stdout as it is written, so that
+# the end marker below can be waited for (RTPS is not dissected live: that is done on the file).
+tshark -i lo -B 64 -f "udp portrange $lo-$hi" -w "$out/run.pcapng" -l -P -T fields -e udp.dstport --disable-protocol rtps \
+  > "$out/tshark.out" 2> "$out/tshark.err" &
 tpid=$!
 cleanup() { kill "$tpid" 2>/dev/null || true; }
 trap cleanup EXIT
@@ -36,6 +39,16 @@ grep -q "Capture started" "$out/tshark.err" || { echo "tshark_capture: no captur
 ECOFLIGHT_DOMAIN_ID=$domain ECOFLIGHT_TOPIC_PREFIX=$prefix FASTRTPS_DEFAULT_PROFILES_FILE=$ROOT/deploy/containers/fastdds-udp.xml \
   timeout 120 "$ROOT/scripts/cruise.sh" 5 "$out/run" "$BUILD" > "$out/cruise.out" 2>&1 ||
   { echo "tshark_capture: the cruise failed:"; cat "$out/cruise.out"; exit 1; }
+# Stop the capture only once it has caught up: packets still in the kernel's buffer when tshark is
+# interrupted are lost (under load the cruise's last samples could be). A datagram to the range's
+# last port ($hi: no RTPS port of a participant id below 119) is captured after everything the
+# cruise sent; tshark prints its port once it has written it.
+printf 'ecoflight capture end' > "/dev/udp/127.0.0.1/$hi"
+for _ in $(seq 200); do
+  grep -qx "$hi" "$out/tshark.out" && break
+  sleep 0.05
+done
+grep -qx "$hi" "$out/tshark.out" || echo "tshark_capture: the end marker was not captured within 10 s; the capture may miss the last packets"
 kill -INT "$tpid"
 wait "$tpid" || true
 trap - EXIT
