@@ -104,10 +104,10 @@ TEST(TrajectoryService, EveryBadRequestClassIsRejectedWithAReason) {
       {"NaN warm offset", [](ServiceRequest& r) { r.warm_start_offset_s = kNaN; }, "warm_start_offset_s must be finite and >= 0"},
       {"NaN wind", [](ServiceRequest& r) { r.wind_mps[1] = kNaN; }, "wind_mps[1] must be finite"},
       {"wind beyond 40 m/s", [](ServiceRequest& r) { r.wind_mps[0] = -41.0; }, "wind_mps[0] must be finite and within +-40 m/s, got -41"},
-      {"NaN motor window", [](ServiceRequest& r) { r.motor_windows = {{1.0, kNaN, 5.0}}; }, "motor_speed_windows[0] has a non-finite entry"},
+      {"NaN motor window", [](ServiceRequest& r) { r.motor_windows = {{1.0, kNaN, 5.0}}; }, "motor_speed_windows[0]: start, end and bound must be finite"},
       {"motor window ends before it starts", [](ServiceRequest& r) { r.motor_windows = {{0.5, 0.5, 1.0}, {2.0, 1.0, 5.0}}; },
-       "motor_speed_windows[1]: needs 0 <= start_s <= end_s, got 2 .. 1"},
-      {"negative motor window bound", [](ServiceRequest& r) { r.motor_windows = {{1.0, 2.0, -1.0}}; }, "max_speed_radps must be >= 0"},
+       "motor_speed_windows[1]: needs 0 <= start <= end, got 2 .. 1"},
+      {"negative motor window bound", [](ServiceRequest& r) { r.motor_windows = {{1.0, 2.0, -1.0}}; }, "the bound must be >= 0 rad/s, got -1"},
       {"nine motor windows", [](ServiceRequest& r) { r.motor_windows.assign(9, MotorSpeedWindow{1.0, 2.0, 5.0}); },
        "motor_speed_windows has 9 entries, at most 8"},
   };

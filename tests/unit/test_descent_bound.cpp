@@ -148,7 +148,9 @@ TEST(DescentBound, TheHorizontalAxisAndFeasibility) {
   // 200 m at 11 m/s would take 18.2 s at constant speed; the thrust lets it go faster and brake.
   EXPECT_LT(b.horizontal.rest_time_s, 200.0 / 11.0);
   EXPECT_GT(b.horizontal.peak_speed_mps, 11.0);
-  EXPECT_EQ(b.arrival_time_s(), std::max({b.vertical.arrival_time_s, b.horizontal.arrival_time_s, b.coupled_arrival_time_s}));
+  // Alone it arrives at 14.98 s (`ecoflight-plan landing --bound-only`), before the coupled bound.
+  EXPECT_NEAR(b.horizontal.arrival_time_s, 14.978, 0.002);
+  EXPECT_LT(b.horizontal.arrival_time_s, b.arrival_time_s());
   // A drone that cannot carry its weight cannot stop a descent.
   QuadrotorModel heavy = m;
   heavy.mass_kg = 4.0;

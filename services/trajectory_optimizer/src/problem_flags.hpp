@@ -65,7 +65,8 @@ inline void add_problem_flags(CLI::App& app, ProblemFlags& f) {
   app.add_flag("--free-fall", f.free_fall, "Force the paper's free fall: --motor-window 0.3,2,5");
 }
 
-/// "START,END,MAX" -> a window; false with `err` naming the flag on anything else.
+/// "START,END,MAX" -> a window (three finite numbers); false with `err` naming the flag otherwise.
+/// Its range is checked against the problem (motor_window_error) in make_problem.
 inline bool parse_motor_window(const std::string& text, MotorSpeedWindow& w, std::string& err) {
   std::vector<double> v;
   std::stringstream ss(text);
@@ -83,10 +84,6 @@ inline bool parse_motor_window(const std::string& text, MotorSpeedWindow& w, std
     return false;
   }
   w = MotorSpeedWindow{v[0], v[1], v[2]};
-  if (w.start_s < 0.0 || w.end_s < w.start_s || w.max_speed_radps < 0.0) {
-    err = "--motor-window '" + text + "': needs 0 <= START <= END and MAX >= 0";
-    return false;
-  }
   return true;
 }
 
@@ -131,6 +128,10 @@ inline bool make_problem(const ProblemFlags& f, int default_nodes, Problem& prob
   for (const std::string& text : f.motor_windows) {
     MotorSpeedWindow w;
     if (!parse_motor_window(text, w, err)) return false;
+    if (const auto e = motor_window_error(w, problem)) {
+      err = "--motor-window '" + text + "': " + *e;
+      return false;
+    }
     problem.motor_windows.push_back(w);
   }
   if (f.free_fall) problem.motor_windows.push_back(kForcedFreeFall);

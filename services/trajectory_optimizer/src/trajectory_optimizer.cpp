@@ -246,6 +246,28 @@ LandingBound TrajectoryOptimizer::landing_bound(const Problem& p) const {
   return landing_time_bound(model_, body_drag_from_name(config_.drag), max_speed_, in);
 }
 
+std::optional<std::string> motor_window_error(const MotorSpeedWindow& w, const Problem& p) {
+  const auto num = [](double v) {
+    std::ostringstream o;
+    o.precision(10);
+    o << v;
+    return o.str();
+  };
+  if (!std::isfinite(w.start_s) || !std::isfinite(w.end_s) || !std::isfinite(w.max_speed_radps))
+    return "start, end and bound must be finite, got " + num(w.start_s) + ", " + num(w.end_s) + ", " + num(w.max_speed_radps);
+  if (w.start_s < 0.0 || w.end_s < w.start_s) return "needs 0 <= start <= end, got " + num(w.start_s) + " .. " + num(w.end_s);
+  if (w.max_speed_radps < 0.0) return "the bound must be >= 0 rad/s, got " + num(w.max_speed_radps);
+  for (int m = 0; m < 4; ++m) {
+    const std::string motor = "w" + std::to_string(m + 1);
+    const double at_start = p.x0[sx::W1 + m], at_end = p.xf[sx::W1 + m];
+    if (w.start_s <= 0.0 && at_start > w.max_speed_radps)
+      return "covers t = 0, where x0's motor speed " + motor + " = " + num(at_start) + " rad/s is above its bound " + num(w.max_speed_radps);
+    if (w.end_s >= p.tf_s && !std::isnan(at_end) && at_end > w.max_speed_radps)
+      return "covers t = tf, where xf's motor speed " + motor + " = " + num(at_end) + " rad/s is above its bound " + num(w.max_speed_radps);
+  }
+  return std::nullopt;
+}
+
 namespace {
 
 void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& c) {
@@ -274,20 +296,8 @@ void validate(const Problem& p, int N, double max_speed, const OptimizerConfig& 
   };
   check(p.x0, "x0", false);
   check(p.xf, "xf", true);
-  for (std::size_t i = 0; i < p.motor_windows.size(); ++i) {
-    const MotorSpeedWindow& w = p.motor_windows[i];
-    const std::string name = "motor window " + std::to_string(i + 1);
-    if (!std::isfinite(w.start_s) || !std::isfinite(w.end_s) || !std::isfinite(w.max_speed_radps))
-      bad(name + ": start, end and bound must be finite");
-    if (w.start_s < 0.0 || w.end_s < w.start_s) bad(name + ": needs 0 <= start <= end");
-    if (w.max_speed_radps < 0.0) bad(name + ": the bound must be >= 0 rad/s");
-    for (int m = 0; m < 4; ++m) {
-      if (w.start_s <= 0.0 && p.x0[sx::W1 + m] > w.max_speed_radps)
-        bad(name + ": covers t = 0, where x0's motor speed is above its bound");
-      if (w.end_s >= p.tf_s && !std::isnan(p.xf[sx::W1 + m]) && p.xf[sx::W1 + m] > w.max_speed_radps)
-        bad(name + ": covers t = tf, where xf's motor speed is above its bound");
-    }
-  }
+  for (std::size_t i = 0; i < p.motor_windows.size(); ++i)
+    if (const auto e = motor_window_error(p.motor_windows[i], p)) bad("motor window " + std::to_string(i + 1) + ": " + *e);
   if (p.landing_incentive && !p.destination_m.allFinite() &&
       (std::isnan(p.xf[sx::X]) || std::isnan(p.xf[sx::Y]) || std::isnan(p.xf[sx::Z])))
     bad("the landing incentive needs a fixed final position");

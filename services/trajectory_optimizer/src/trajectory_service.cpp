@@ -100,23 +100,10 @@ std::optional<std::string> TrajectoryService::validate(const ServiceRequest& r) 
   }
   if (r.motor_windows.size() > kMaxMotorWindows)
     return "motor_speed_windows has " + std::to_string(r.motor_windows.size()) + " entries, at most " + std::to_string(kMaxMotorWindows);
-  for (std::size_t i = 0; i < r.motor_windows.size(); ++i) {
-    const MotorSpeedWindow& w = r.motor_windows[i];
-    const std::string name = "motor_speed_windows[" + std::to_string(i) + "]";
-    if (!std::isfinite(w.start_s) || !std::isfinite(w.end_s) || !std::isfinite(w.max_speed_radps))
-      return name + " has a non-finite entry";
-    if (w.start_s < 0.0 || w.end_s < w.start_s)
-      return name + ": needs 0 <= start_s <= end_s, got " + num(w.start_s) + " .. " + num(w.end_s);
-    if (w.max_speed_radps < 0.0) return name + ": max_speed_radps must be >= 0, got " + num(w.max_speed_radps);
-    for (int m = sx::W1; m <= sx::W4; ++m) {
-      const auto k = static_cast<std::size_t>(m);
-      if (w.start_s <= 0.0 && r.x0.size() == 16 && r.x0[k] > w.max_speed_radps)
-        return name + ": covers t = 0, where x0's motor speed " + kStateNames[m] + " = " + num(r.x0[k]) + " rad/s is above its bound " +
-               num(w.max_speed_radps);
-      if (w.end_s >= r.tf_s && r.xf.size() == 16 && r.xf_free.size() == 16 && !r.xf_free[k] && r.xf[k] > w.max_speed_radps)
-        return name + ": covers t = tf, where xf's motor speed " + kStateNames[m] + " = " + num(r.xf[k]) + " rad/s is above its bound " +
-               num(w.max_speed_radps);
-    }
+  if (!r.motor_windows.empty()) {
+    const Problem p = problem_of(r);  // x0, xf and tf are valid here
+    for (std::size_t i = 0; i < p.motor_windows.size(); ++i)
+      if (const auto e = motor_window_error(p.motor_windows[i], p)) return "motor_speed_windows[" + std::to_string(i) + "]: " + *e;
   }
   if (r.landing_incentive)
     for (int i = 0; i < 3; ++i)

@@ -15,6 +15,7 @@
 
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,11 @@ struct Problem {
 /// (the paper's Fig. 9 shows them at zero for about 2 s; 0.3 s lets them spin down from x0's
 /// speed first). The free fall is requested explicitly as such a window.
 inline constexpr MotorSpeedWindow kForcedFreeFall{0.3, 2.0, 5.0};
+
+/// What is wrong with `w` as a motor window of `p` (nullopt: nothing): an entry that is not finite,
+/// not 0 <= start <= end, a bound below 0, or a window over t = 0 (t = tf) whose bound is below
+/// x0's (a fixed xf's) motor speed. The one rule for the optimizer, the service and the CLIs.
+std::optional<std::string> motor_window_error(const MotorSpeedWindow& w, const Problem& p);
 
 /// The paper's cases (eqs. 30-33), built for a vehicle. `takeoff_x0_motor_speed` defaults to the
 /// paper's printed 912.32 rad/s.
